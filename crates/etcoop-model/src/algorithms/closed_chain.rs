@@ -1,0 +1,155 @@
+//! Closed-chain forward dynamics of `k` arms rigidly holding one object (theory §4).
+//!
+//! Unknowns `q̈, ẍ_o, F`. Equations:
+//! - arms: `M_r q̈ + h + τ_d = τ − Jᵀ F`, `h = C_r q̇ + G_r + B_r q̇` (RNEA with q̈ = 0);
+//! - object: `M_o ẍ_o + G_o = W F`;
+//! - grasp constraint with Baumgarte stabilisation: `ε̈ + K_d ε̇ + K_p ε = 0`, i.e.
+//!   `J q̈ + J̇ q̇ − Wᵀ ẍ_o − Ẇᵀ ẋ_o = −K_d ε̇ − K_p ε`.
+//!
+//! Eliminating `q̈` and `ẍ_o` leaves the SPD system
+//! `(J M_r⁻¹ Jᵀ + Wᵀ M_o⁻¹ W) F = J M_r⁻¹(τ − τ_d − h) + J̇q̇ + Wᵀ M_o⁻¹ G_o − Ẇᵀẋ_o + K_d ε̇ + K_p ε`,
+//! solved by Cholesky; then `q̈ = M_r⁻¹(τ − τ_d − h − JᵀF)` and `ẍ_o = M_o⁻¹(W F − G_o)`.
+//! `J M_r⁻¹ Jᵀ` is block diagonal (one 3×3 block per arm); `Wᵀ M_o⁻¹ W` couples all arms.
+//! Valid for redundant arms (n_i > 3) too. No allocation.
+use super::arm_terms::arm_terms;
+use super::grasp_map::grasp_bias;
+use crate::error::ModelError;
+use crate::linalg::{cholesky_in_place, cholesky_solve_in_place};
+use crate::system::{SystemData, SystemModel};
+
+/// Evaluate the closed-chain dynamics at state `(q, q̇, x_o, ẋ_o)` with applied joint torques
+/// `tau` and joint disturbances `tau_d` (both Σn). Results in `ws.qdd`, `ws.xodd`, `ws.wrench`,
+/// `ws.eps`, `ws.eps_dot`; per-arm kinematics, `M`, `J`, `J̇q̇` and bias stay in `ws.arms`.
+#[allow(clippy::too_many_arguments)]
+pub fn closed_chain_dynamics(
+    sys: &SystemModel,
+    ws: &mut SystemData,
+    q: &[f64],
+    qd: &[f64],
+    xo: [f64; 3],
+    xod: [f64; 3],
+    tau: &[f64],
+    tau_d: &[f64],
+) -> Result<(), ModelError> {
+    let k = sys.n_arms();
+    let mo = sys.object.mass_diag();
+    let go = sys.object.gravity_wrench(sys.gravity);
+    arm_terms(sys, ws, q, qd, xo, xod);
+    let mut off = 0;
+    for i in 0..k {
+        let n = sys.arms[i].dof();
+        let d = &ws.arms[i];
+        // Cholesky of M_i.
+        let l = &mut ws.chol[i];
+        l.copy_from(&d.mass);
+        cholesky_in_place(l, n).map_err(|(row, pivot)| ModelError::NotPositiveDefinite {
+            what: "arm mass matrix",
+            row,
+            pivot,
+        })?;
+        // y = M⁻¹(τ − τ_d − h)
+        let y = &mut ws.y[i];
+        for j in 0..n {
+            y[j] = tau[off + j] - tau_d[off + j] - d.bias[j];
+        }
+        cholesky_solve_in_place(l, n, y);
+        // X = M⁻¹ Jᵀ, column by column.
+        let x = &mut ws.minv_jt[i];
+        let col = &mut ws.tmp[i];
+        for c in 0..3 {
+            for j in 0..n {
+                col[j] = d.jac[(c, j)];
+            }
+            cholesky_solve_in_place(l, n, col);
+            for j in 0..n {
+                x[(j, c)] = col[j];
+            }
+        }
+        // Block A_ii = J X (off-diagonal arm blocks start at zero), rhs_i = J y + J̇q̇ − Ẇᵀẋ_o + K_d ε̇ + K_p ε.
+        for c in 0..3 * k {
+            for r in 0..3 {
+                ws.a[(3 * i + r, c)] = 0.0;
+            }
+        }
+        for r in 0..3 {
+            for c in 0..3 {
+                let mut s = 0.0;
+                for j in 0..n {
+                    s += d.jac[(r, j)] * x[(j, c)];
+                }
+                ws.a[(3 * i + r, 3 * i + c)] = s;
+            }
+        }
+        let gb = grasp_bias(xo, xod, &sys.grasps[i]);
+        for r in 0..3 {
+            let mut s = 0.0;
+            for j in 0..n {
+                s += d.jac[(r, j)] * y[j];
+            }
+            ws.wrench[3 * i + r] = s + d.jdot_qd[r] - gb[r]
+                + sys.baumgarte_kd * ws.eps_dot[3 * i + r]
+                + sys.baumgarte_kp * ws.eps[3 * i + r];
+        }
+        off += n;
+    }
+    // Object coupling: A_ij += W_iᵀ M_o⁻¹ W_j ; rhs_i += W_iᵀ M_o⁻¹ G_o.
+    for i in 0..k {
+        let wi = ws.wt[i];
+        for r in 0..3 {
+            let mut s = 0.0;
+            for c in 0..3 {
+                s += wi[r][c] * go[c] / mo[c];
+            }
+            ws.wrench[3 * i + r] += s;
+        }
+        for j in 0..k {
+            let wj = ws.wt[j];
+            for r in 0..3 {
+                for c in 0..3 {
+                    // (W_iᵀ M_o⁻¹ W_j)_{rc} = Σ_l W_iᵀ[r][l] W_jᵀ[c][l] / m_l
+                    let mut s = 0.0;
+                    for l in 0..3 {
+                        s += wi[r][l] * wj[c][l] / mo[l];
+                    }
+                    ws.a[(3 * i + r, 3 * j + c)] += s;
+                }
+            }
+        }
+    }
+    let nk = 3 * k;
+    cholesky_in_place(&mut ws.a, nk).map_err(|(row, pivot)| ModelError::NotPositiveDefinite {
+        what: "closed-chain constraint matrix J M⁻¹ Jᵀ + Wᵀ M_o⁻¹ W",
+        row,
+        pivot,
+    })?;
+    cholesky_solve_in_place(&ws.a, nk, &mut ws.wrench);
+    // Object acceleration.
+    let mut wf = [0.0; 3];
+    for i in 0..k {
+        let wi = ws.wt[i];
+        for l in 0..3 {
+            // (W F)_l = Σ_i Σ_r W_i[l][r] F_i[r] = Σ_r W_iᵀ[r][l] F_i[r]
+            for r in 0..3 {
+                wf[l] += wi[r][l] * ws.wrench[3 * i + r];
+            }
+        }
+    }
+    for l in 0..3 {
+        ws.xodd[l] = (wf[l] - go[l]) / mo[l];
+    }
+    // Joint accelerations q̈_i = y_i − X_i F_i.
+    let mut off = 0;
+    for i in 0..k {
+        let n = sys.arms[i].dof();
+        let x = &ws.minv_jt[i];
+        for j in 0..n {
+            let mut s = ws.y[i][j];
+            for c in 0..3 {
+                s -= x[(j, c)] * ws.wrench[3 * i + c];
+            }
+            ws.qdd[off + j] = s;
+        }
+        off += n;
+    }
+    Ok(())
+}

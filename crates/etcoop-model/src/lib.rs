@@ -1,0 +1,61 @@
+//! # etcoop-model
+//!
+//! Models of `k` serial arms rigidly holding one rigid object: parameters (`ArmModel`,
+//! `ObjectModel`, `SystemModel`), preallocated scratch memory (`ArmData`, `SystemData`), and the
+//! algorithms that read the former and write the latter (one per file in [`algorithms`]).
+//!
+//! Conventions (docs/theory.md §1): the task is planar in the world x–z plane, gravity along −z,
+//! angles counter-clockwise from +x towards +z. A pose is `(x, z, φ)`, a wrench `(f_x, f_z, μ)`,
+//! a twist `(v_x, v_z, ω)`. Matrices are `nalgebra::DMatrix<f64>` sized once from the model; the
+//! algorithms never allocate.
+//!
+//! Planar scalar cross product: `a × b = a_x b_z − a_z b_x`; rotation rate times a vector:
+//! `ω × r = ω·(−r_z, r_x)` (we write `perp(r) = (−r_z, r_x)`).
+
+#![warn(missing_docs)]
+
+pub mod algorithms;
+pub mod arm;
+pub mod error;
+pub mod linalg;
+pub mod object;
+pub mod presets;
+pub mod system;
+pub mod urdf;
+
+pub use arm::{ArmData, ArmModel, Elbow, Link};
+pub use error::ModelError;
+pub use object::{Grasp, ObjectModel};
+pub use system::{SystemData, SystemModel};
+
+/// Planar perpendicular: `perp(r) = (−r_z, r_x)`, so that `ω × r = ω·perp(r)`.
+#[inline]
+pub fn perp(r: [f64; 2]) -> [f64; 2] {
+    [-r[1], r[0]]
+}
+
+/// Planar scalar cross product `a × b = a_x b_z − a_z b_x`.
+#[inline]
+pub fn cross2(a: [f64; 2], b: [f64; 2]) -> f64 {
+    a[0] * b[1] - a[1] * b[0]
+}
+
+/// Planar rotation of `r` by angle `th`.
+#[inline]
+pub fn rot(th: f64, r: [f64; 2]) -> [f64; 2] {
+    let (s, c) = th.sin_cos();
+    [c * r[0] - s * r[1], s * r[0] + c * r[1]]
+}
+
+/// Wrap an angle to (−π, π].
+#[inline]
+pub fn wrap_angle(a: f64) -> f64 {
+    let two_pi = std::f64::consts::TAU;
+    let mut x = a % two_pi;
+    if x <= -std::f64::consts::PI {
+        x += two_pi;
+    } else if x > std::f64::consts::PI {
+        x -= two_pi;
+    }
+    x
+}

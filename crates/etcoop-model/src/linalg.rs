@@ -1,0 +1,89 @@
+//! Small dense kernels that work in place on preallocated `DMatrix`/`DVector` storage, so the
+//! simulation hot path never allocates: Cholesky factor/solve, matrix–vector products into
+//! buffers, and the smallest singular value of a small matrix.
+use nalgebra::{DMatrix, DVector};
+
+/// In-place Cholesky factorisation of the leading `n×n` block of `a` (lower triangle, `A = L Lᵀ`).
+/// Returns `Err((row, pivot))` if a pivot is not positive (or not finite).
+pub fn cholesky_in_place(a: &mut DMatrix<f64>, n: usize) -> Result<(), (usize, f64)> {
+    for j in 0..n {
+        let mut d = a[(j, j)];
+        for k in 0..j {
+            d -= a[(j, k)] * a[(j, k)];
+        }
+        if !(d > 0.0) || !d.is_finite() {
+            return Err((j, d));
+        }
+        let d = d.sqrt();
+        a[(j, j)] = d;
+        for i in (j + 1)..n {
+            let mut s = a[(i, j)];
+            for k in 0..j {
+                s -= a[(i, k)] * a[(j, k)];
+            }
+            a[(i, j)] = s / d;
+        }
+    }
+    Ok(())
+}
+
+/// Solve `L Lᵀ x = b` in place (`b` becomes `x`), with `l` from [`cholesky_in_place`].
+pub fn cholesky_solve_in_place(l: &DMatrix<f64>, n: usize, b: &mut [f64]) {
+    for i in 0..n {
+        let mut s = b[i];
+        for k in 0..i {
+            s -= l[(i, k)] * b[k];
+        }
+        b[i] = s / l[(i, i)];
+    }
+    for i in (0..n).rev() {
+        let mut s = b[i];
+        for k in (i + 1)..n {
+            s -= l[(k, i)] * b[k];
+        }
+        b[i] = s / l[(i, i)];
+    }
+}
+
+/// `y = A x` for the leading `rows × cols` block.
+pub fn mat_vec(a: &DMatrix<f64>, x: &[f64], y: &mut [f64]) {
+    let (r, c) = a.shape();
+    for (i, yi) in y.iter_mut().enumerate().take(r) {
+        let mut s = 0.0;
+        for j in 0..c {
+            s += a[(i, j)] * x[j];
+        }
+        *yi = s;
+    }
+}
+
+/// `y = Aᵀ x`.
+pub fn mat_t_vec(a: &DMatrix<f64>, x: &[f64], y: &mut [f64]) {
+    let (r, c) = a.shape();
+    for (j, yj) in y.iter_mut().enumerate().take(c) {
+        let mut s = 0.0;
+        for i in 0..r {
+            s += a[(i, j)] * x[i];
+        }
+        *yj = s;
+    }
+}
+
+/// Smallest singular value of a (small) matrix, via the eigenvalues of `AᵀA` or `AAᵀ`
+/// (whichever is smaller). Allocates: use at set-up and in checks, not in the hot path.
+pub fn sigma_min(a: &DMatrix<f64>) -> f64 {
+    let (r, c) = a.shape();
+    let g = if r <= c { a * a.transpose() } else { a.transpose() * a };
+    let ev = g.symmetric_eigenvalues();
+    ev.iter().cloned().fold(f64::INFINITY, f64::min).max(0.0).sqrt()
+}
+
+/// Euclidean norm of a slice.
+pub fn norm(x: &[f64]) -> f64 {
+    x.iter().map(|v| v * v).sum::<f64>().sqrt()
+}
+
+/// Copy a slice into a `DVector` of the same length.
+pub fn to_dvector(x: &[f64]) -> DVector<f64> {
+    DVector::from_column_slice(x)
+}

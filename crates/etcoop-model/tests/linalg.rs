@@ -1,0 +1,75 @@
+//! In-place dense kernels against nalgebra.
+mod common;
+
+use common::*;
+use etcoop_model::linalg::{cholesky_in_place, cholesky_solve_in_place, mat_t_vec, mat_vec, norm, sigma_min};
+use nalgebra::{DMatrix, DVector};
+
+/// Random SPD `A = B Bᵀ + n·0.1 I` (cond < 1e4 for n ≤ 12). The factor equals nalgebra's `L`
+/// and the solve equals nalgebra's to 1e-12 relative (both are the same backward-stable
+/// algorithm; error ≲ cond·ε ≈ 1e-12). Only the leading n×n block of a larger buffer is used.
+#[test]
+fn cholesky_matches_nalgebra() {
+    let mut rng = Rng::new(0xC4);
+    let mut worst: f64 = 0.0;
+    for case in 0..CASES {
+        let n = rng.int(1, 12);
+        let b = DMatrix::from_fn(n, n, |_, _| rng.range(-1.0, 1.0));
+        let a = &b * b.transpose() + DMatrix::identity(n, n) * (0.1 * n as f64);
+        let rhs = DVector::from_fn(n, |_, _| rng.range(-10.0, 10.0));
+        // Larger buffer with garbage outside the leading block.
+        let mut buf = DMatrix::from_element(n + 2, n + 2, 7.0);
+        buf.view_mut((0, 0), (n, n)).copy_from(&a);
+        cholesky_in_place(&mut buf, n).expect("SPD");
+        let chol = a.clone().cholesky().unwrap();
+        let l_ref = chol.l();
+        let mut e_l: f64 = 0.0;
+        for i in 0..n {
+            for j in 0..=i {
+                e_l = e_l.max((buf[(i, j)] - l_ref[(i, j)]).abs());
+            }
+        }
+        let mut x = rhs.as_slice().to_vec();
+        cholesky_solve_in_place(&buf, n, &mut x);
+        let x_ref = chol.solve(&rhs);
+        let e_x = max_abs_diff_slice(&x, x_ref.as_slice()) / x_ref.abs().max().max(1.0);
+        worst = worst.max(e_l).max(e_x);
+        assert!(e_l < 1e-12 && e_x < 1e-12, "case {case} (n = {n}): |ΔL| = {e_l:e}, |Δx| rel = {e_x:e}");
+    }
+    println!("Cholesky vs nalgebra: max error = {worst:e}");
+}
+
+/// Non-PD and non-finite input is reported with the failing row.
+#[test]
+fn cholesky_rejects_indefinite() {
+    let mut a = DMatrix::from_row_slice(3, 3, &[4.0, 2.0, 0.0, 2.0, 1.0, 0.0, 0.0, 0.0, 1.0]);
+    assert_eq!(cholesky_in_place(&mut a, 3).unwrap_err().0, 1);
+    let mut a = DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, f64::NAN]);
+    assert_eq!(cholesky_in_place(&mut a, 2).unwrap_err().0, 1);
+    let mut a = DMatrix::from_row_slice(1, 1, &[-1.0]);
+    assert_eq!(cholesky_in_place(&mut a, 1).unwrap_err().0, 0);
+}
+
+/// `mat_vec`, `mat_t_vec`, `norm`, `sigma_min` against nalgebra (1e-12 relative: short dot
+/// products; σ_min from the eigenvalues of the Gram matrix loses half the digits, so it is
+/// compared to 1e-7 relative to σ_max).
+#[test]
+fn small_kernels_match_nalgebra() {
+    let mut rng = Rng::new(0x11);
+    for case in 0..CASES {
+        let (r, c) = (rng.int(1, 6), rng.int(1, 6));
+        let a = DMatrix::from_fn(r, c, |_, _| rng.range(-1.0, 1.0));
+        let x = DVector::from_fn(c, |_, _| rng.range(-1.0, 1.0));
+        let y = DVector::from_fn(r, |_, _| rng.range(-1.0, 1.0));
+        let mut out = vec![0.0; r];
+        mat_vec(&a, x.as_slice(), &mut out);
+        assert!(max_abs_diff_slice(&out, (&a * &x).as_slice()) < 1e-12, "case {case}");
+        let mut out = vec![0.0; c];
+        mat_t_vec(&a, y.as_slice(), &mut out);
+        assert!(max_abs_diff_slice(&out, (a.transpose() * &y).as_slice()) < 1e-12, "case {case}");
+        assert!((norm(x.as_slice()) - x.norm()).abs() < 1e-14);
+        let sv = a.singular_values();
+        let s_ref = sv.min();
+        assert!((sigma_min(&a) - s_ref).abs() < 1e-7 * sv.max(), "case {case}: σ_min {} vs {}", sigma_min(&a), s_ref);
+    }
+}

@@ -1,0 +1,34 @@
+//! # etcoop-scenario
+//!
+//! Scenario files: TOML → [`toml::Value`] → `--set` overrides ([`overrides`]) → spec structs with
+//! `deny_unknown_fields` ([`spec`], errors carry the field path) → [`compile`] (validation once,
+//! at the boundary) → a [`Compiled`] scenario the simulator runs. Built-in scenarios in
+//! [`builtins`]. The format is documented in `docs/scenarios.md`.
+#![warn(missing_docs)]
+
+pub mod builtins;
+pub mod compile;
+pub mod error;
+pub mod overrides;
+pub mod spec;
+
+pub use compile::{compile, Compiled};
+pub use error::ScenarioError;
+
+/// Load a scenario by built-in name or file path, apply `key=value` overrides, compile.
+pub fn load(name_or_path: &str, sets: &[String]) -> Result<Compiled, ScenarioError> {
+    let (origin, text) = builtins::source(name_or_path)?;
+    let mut value: toml::Value = toml::from_str(&text).map_err(|e| ScenarioError::Parse {
+        origin: origin.clone(),
+        message: e.message().to_string(),
+        line: e.span().map(|s| text[..s.start].lines().count().max(1)),
+    })?;
+    for s in sets {
+        overrides::apply(&mut value, s).map_err(|m| ScenarioError::Override { set: s.clone(), message: m })?;
+    }
+    let spec = spec::from_value(value).map_err(|(field, message)| ScenarioError::Field { origin: origin.clone(), field, message })?;
+    compile(spec).map_err(|e| match e {
+        ScenarioError::Field { field, message, .. } => ScenarioError::Field { origin, field, message },
+        other => other,
+    })
+}

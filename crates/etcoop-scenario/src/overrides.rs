@@ -1,0 +1,50 @@
+//! `--set key=value` overrides on the TOML value tree, before deserialisation, so any field can
+//! be overridden by its dotted path (`gravity=0`, `arms.0.links.1.mass=2`,
+//! `controller.model_error=0.3`). The value is parsed as TOML (`0.3`, `"text"`, `[1, 2, 3]`,
+//! `true`); a bare word that is not valid TOML is taken as a string (`controller.kind=none`).
+//! Missing table keys are created (and then rejected by `deny_unknown_fields` if not a field).
+use toml::Value;
+
+/// Apply one `key=value` override.
+pub fn apply(root: &mut Value, set: &str) -> Result<(), String> {
+    let (key, raw) = set.split_once('=').ok_or("expected key=value")?;
+    let key = key.trim();
+    if key.is_empty() {
+        return Err("empty key".into());
+    }
+    let value = parse_value(raw.trim());
+    let parts: Vec<&str> = key.split('.').collect();
+    let mut cur = root;
+    for (i, p) in parts.iter().enumerate() {
+        let last = i + 1 == parts.len();
+        let path = parts[..=i].join(".");
+        cur = match cur {
+            Value::Table(t) => {
+                if last {
+                    t.insert(p.to_string(), value);
+                    return Ok(());
+                }
+                t.entry(p.to_string()).or_insert_with(|| Value::Table(Default::default()))
+            }
+            Value::Array(a) => {
+                let idx: usize = p.parse().map_err(|_| format!("`{path}`: `{p}` is not an array index"))?;
+                let len = a.len();
+                let slot = a.get_mut(idx).ok_or(format!("`{path}`: index {idx} out of range (array has {len} entries)"))?;
+                if last {
+                    *slot = value;
+                    return Ok(());
+                }
+                slot
+            }
+            _ => return Err(format!("`{}` is not a table or array", parts[..i].join("."))),
+        };
+    }
+    Ok(())
+}
+
+fn parse_value(raw: &str) -> Value {
+    match toml::from_str::<toml::Table>(&format!("v = {raw}")) {
+        Ok(mut t) => t.remove("v").unwrap_or(Value::String(raw.into())),
+        Err(_) => Value::String(raw.to_string()),
+    }
+}

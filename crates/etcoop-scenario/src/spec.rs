@@ -1,0 +1,249 @@
+//! Scenario spec types: what a scenario file says, field for field (docs/scenarios.md).
+//! Every struct denies unknown fields. Defaults are those of the paper's study.
+use etcoop_model::Elbow;
+use etcoop_sim::disturbance::Disturbance;
+use etcoop_sim::reference::Trajectory;
+use serde::Deserialize;
+
+/// A whole scenario file.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioSpec {
+    /// Scenario name (reports, summary).
+    pub name: String,
+    /// Free text.
+    #[serde(default)]
+    pub description: String,
+    /// Gravity along −z, m/s².
+    #[serde(default = "default_gravity")]
+    pub gravity: f64,
+    /// Run duration, s.
+    pub duration: f64,
+    /// Controller sample period, s.
+    #[serde(default = "default_sample")]
+    pub sample_time: f64,
+    /// Maximum RK4 step of the plant, s.
+    #[serde(default = "default_step")]
+    pub plant_step: f64,
+    /// Seed of every random stream of the run.
+    #[serde(default = "default_seed")]
+    pub seed: u64,
+    /// Plant numerics.
+    #[serde(default)]
+    pub plant: PlantSpec,
+    /// The held object and its initial state.
+    pub object: ObjectSpec,
+    /// The arms (one grasp each).
+    pub arms: Vec<ArmSpec>,
+    /// Joint disturbance.
+    #[serde(default = "default_disturbance")]
+    pub disturbance: Disturbance,
+    /// Desired object trajectory (optional).
+    #[serde(default)]
+    pub reference: Option<Trajectory>,
+    /// The controller.
+    pub controller: ControllerSpec,
+}
+
+fn default_gravity() -> f64 {
+    9.8
+}
+fn default_sample() -> f64 {
+    0.01
+}
+fn default_step() -> f64 {
+    0.001
+}
+fn default_seed() -> u64 {
+    1
+}
+fn default_disturbance() -> Disturbance {
+    Disturbance::None
+}
+
+/// Plant numerics and divergence limits.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct PlantSpec {
+    /// Baumgarte position gain, 1/s².
+    pub baumgarte_kp: f64,
+    /// Baumgarte velocity gain, 1/s.
+    pub baumgarte_kd: f64,
+    /// Grasp position error that counts as constraint blow-up, m.
+    pub max_constraint_error: f64,
+    /// Object excursion from its start that counts as divergence, m.
+    pub max_object_excursion: f64,
+    /// Joint speed that counts as divergence, rad/s.
+    pub max_joint_speed: f64,
+    /// Smallest admissible singular value of an arm Jacobian.
+    pub min_sigma: f64,
+}
+
+impl Default for PlantSpec {
+    fn default() -> Self {
+        let l = etcoop_sim::plant::DivergenceLimits::default();
+        PlantSpec {
+            baumgarte_kp: 2500.0,
+            baumgarte_kd: 100.0,
+            max_constraint_error: l.max_constraint_error,
+            max_object_excursion: l.max_object_excursion,
+            max_joint_speed: l.max_joint_speed,
+            min_sigma: l.min_sigma,
+        }
+    }
+}
+
+/// The object.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ObjectSpec {
+    /// kg.
+    pub mass: f64,
+    /// kg·m² about the centre of mass.
+    pub inertia: f64,
+    /// m (drawing, URDF).
+    #[serde(default)]
+    pub length: f64,
+    /// m (drawing).
+    #[serde(default)]
+    pub height: f64,
+    /// `(p_x, p_z, φ)` at t = 0.
+    pub initial_pose: [f64; 3],
+    /// Twist at t = 0.
+    #[serde(default)]
+    pub initial_velocity: [f64; 3],
+}
+
+/// One arm.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ArmSpec {
+    /// Name.
+    #[serde(default)]
+    pub name: String,
+    /// Parameter preset that supplies `links` (and `tool_offset`) when they are absent:
+    /// `scorbot-planar-3r`.
+    #[serde(default)]
+    pub preset: Option<String>,
+    /// Base position `(x, z)`, m.
+    pub base: [f64; 2],
+    /// Base angle, rad.
+    #[serde(default)]
+    pub base_angle: f64,
+    /// IK branch.
+    pub elbow: Elbow,
+    /// Tool point in the last link frame, m (default: the last link's tip).
+    #[serde(default)]
+    pub tool_offset: Option<[f64; 2]>,
+    /// Tool angle relative to the last link, rad.
+    #[serde(default)]
+    pub tool_angle: f64,
+    /// The grasp on the object.
+    pub grasp: GraspSpec,
+    /// Links from the base out.
+    pub links: Vec<LinkSpec>,
+}
+
+/// A grasp.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct GraspSpec {
+    /// Grasp point in the object frame, m.
+    pub point: [f64; 2],
+    /// Tool angle relative to the object, rad.
+    #[serde(default)]
+    pub angle: f64,
+}
+
+/// A link.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct LinkSpec {
+    /// m.
+    pub length: f64,
+    /// kg.
+    pub mass: f64,
+    /// Centre of mass in the link frame, m (default mid-link).
+    #[serde(default)]
+    pub com: Option<[f64; 2]>,
+    /// Inertia about the centre of mass, kg·m² (default uniform rod `m l²/12`).
+    #[serde(default)]
+    pub inertia: Option<f64>,
+    /// Gear ratio.
+    #[serde(default = "one")]
+    pub gear_ratio: f64,
+    /// Rotor inertia, kg·m².
+    #[serde(default)]
+    pub rotor_inertia: f64,
+    /// Viscous friction, N·m·s/rad.
+    #[serde(default)]
+    pub friction: f64,
+    /// Joint angle offset, rad.
+    #[serde(default)]
+    pub offset: f64,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+/// The controller section.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum ControllerSpec {
+    /// Zero torque.
+    None,
+    /// `τ = G_r + JᵀW†G_o` from the controller's belief.
+    GravityCompensation {
+        /// Belief error: the controller's masses and inertias are the plant's times `1 + model_error`.
+        #[serde(default)]
+        model_error: f64,
+    },
+}
+
+/// Expand presets in the value tree (so `--set` can address preset links), then deserialise with
+/// field paths in errors. Returns `(path, message)` on failure.
+pub fn from_value(mut v: toml::Value) -> Result<ScenarioSpec, (String, String)> {
+    expand_presets(&mut v)?;
+    serde_path_to_error::deserialize(v).map_err(|e| {
+        let p = e.path().to_string();
+        (if p == "." { "(top level)".to_string() } else { p }, e.inner().to_string())
+    })
+}
+
+fn expand_presets(v: &mut toml::Value) -> Result<(), (String, String)> {
+    let Some(arms) = v.get_mut("arms").and_then(|a| a.as_array_mut()) else { return Ok(()) };
+    for (i, arm) in arms.iter_mut().enumerate() {
+        let Some(t) = arm.as_table_mut() else { continue };
+        let Some(p) = t.get("preset").cloned() else { continue };
+        let name = p.as_str().unwrap_or("");
+        match name {
+            "scorbot-planar-3r" => {
+                if !t.contains_key("links") {
+                    let links: Vec<toml::Value> = etcoop_model::presets::scorbot_planar_links()
+                        .iter()
+                        .map(|l| {
+                            let mut m = toml::Table::new();
+                            m.insert("length".into(), l.length.into());
+                            m.insert("mass".into(), l.mass.into());
+                            m.insert("gear_ratio".into(), l.gear_ratio.into());
+                            m.insert("rotor_inertia".into(), l.rotor_inertia.into());
+                            toml::Value::Table(m)
+                        })
+                        .collect();
+                    t.insert("links".into(), toml::Value::Array(links));
+                }
+                if !t.contains_key("tool_offset") {
+                    t.insert("tool_offset".into(), toml::Value::Array(vec![0.145.into(), 0.0.into()]));
+                }
+            }
+            other => {
+                return Err((
+                    format!("arms[{i}].preset"),
+                    format!("unknown preset `{other}` (known: scorbot-planar-3r)"),
+                ))
+            }
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,86 @@
+//! Fixed-step classical Runge–Kutta (RK4) that lands exactly on event instants.
+//!
+//! `integrate(t0, t1)` splits `[t0, t1]` into `n = ⌈(t1 − t0)/h⌉` equal sub-steps of size
+//! `(t1 − t0)/n ≤ h`, so an interval that ends at a packet delivery or a sample instant is hit
+//! exactly, and the step grid is a deterministic function of the event times. The applied torque
+//! is constant over `[t0, t1]` (zero-order hold). After every sub-step the state is checked for
+//! divergence. No allocation: the stage buffers are preallocated.
+use crate::error::SimError;
+use crate::plant::Plant;
+
+/// RK4 stage buffers.
+#[derive(Clone, Debug)]
+pub struct Rk4 {
+    /// Maximum step, s.
+    pub h: f64,
+    k1: Vec<f64>,
+    k2: Vec<f64>,
+    k3: Vec<f64>,
+    k4: Vec<f64>,
+    tmp: Vec<f64>,
+    /// Largest grasp position error seen at a stage-1 evaluation (m).
+    pub max_residual: f64,
+    /// Number of RK4 steps taken.
+    pub steps: u64,
+}
+
+impl Rk4 {
+    /// Buffers for a state of length `len`, maximum step `h`.
+    pub fn new(len: usize, h: f64) -> Self {
+        Rk4 {
+            h,
+            k1: vec![0.0; len],
+            k2: vec![0.0; len],
+            k3: vec![0.0; len],
+            k4: vec![0.0; len],
+            tmp: vec![0.0; len],
+            max_residual: 0.0,
+            steps: 0,
+        }
+    }
+
+    /// One RK4 step of size `dt` from `(t, y)` in place.
+    pub fn step(&mut self, plant: &mut Plant, t: f64, y: &mut [f64], dt: f64, tau: &[f64]) -> Result<(), SimError> {
+        let n = y.len();
+        plant.derivative(t, y, tau, &mut self.k1)?;
+        self.max_residual = self.max_residual.max(plant.constraint_residual());
+        for i in 0..n {
+            self.tmp[i] = y[i] + 0.5 * dt * self.k1[i];
+        }
+        plant.derivative(t + 0.5 * dt, &self.tmp, tau, &mut self.k2)?;
+        for i in 0..n {
+            self.tmp[i] = y[i] + 0.5 * dt * self.k2[i];
+        }
+        plant.derivative(t + 0.5 * dt, &self.tmp, tau, &mut self.k3)?;
+        for i in 0..n {
+            self.tmp[i] = y[i] + dt * self.k3[i];
+        }
+        plant.derivative(t + dt, &self.tmp, tau, &mut self.k4)?;
+        for i in 0..n {
+            y[i] += dt / 6.0 * (self.k1[i] + 2.0 * self.k2[i] + 2.0 * self.k3[i] + self.k4[i]);
+        }
+        self.steps += 1;
+        Ok(())
+    }
+
+    /// Integrate from `t0` to exactly `t1` with constant `tau`, checking divergence after each step
+    /// (the check uses the stage-1 evaluation of the next step, or a final evaluation at `t1`).
+    pub fn integrate(&mut self, plant: &mut Plant, t0: f64, t1: f64, y: &mut [f64], tau: &[f64]) -> Result<(), SimError> {
+        let span = t1 - t0;
+        if span <= 0.0 {
+            return Ok(());
+        }
+        let n = ((span / self.h) - 1e-9).ceil().max(1.0) as usize;
+        let dt = span / n as f64;
+        for s in 0..n {
+            let t = t0 + s as f64 * dt;
+            self.step(plant, t, y, dt, tau)?;
+            if y.iter().any(|v| !v.is_finite()) {
+                return Err(SimError::Diverged { t: t + dt, reason: "state is not finite".into() });
+            }
+        }
+        plant.evaluate(t1, y, tau)?;
+        self.max_residual = self.max_residual.max(plant.constraint_residual());
+        plant.check(t1, y)
+    }
+}

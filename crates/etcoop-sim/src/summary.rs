@@ -1,0 +1,59 @@
+//! `summary.json`: what a run was and how it ended (fields documented in `docs/outputs.md`).
+use crate::closed_loop::RunConfig;
+use crate::error::SimError;
+use serde::Serialize;
+
+/// Run summary.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct Summary {
+    /// Scenario name.
+    pub scenario: String,
+    /// Controller name.
+    pub controller: String,
+    /// Requested duration, s.
+    pub duration_s: f64,
+    /// Controller sample period, s.
+    pub sample_time_s: f64,
+    /// Maximum plant (RK4) step, s.
+    pub plant_step_s: f64,
+    /// Trace rows written.
+    pub samples: usize,
+    /// RK4 steps taken.
+    pub plant_steps: u64,
+    /// Wall-clock time of the run, s (set by the caller; `None` when omitted for reproducibility).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub wall_time_s: Option<f64>,
+    /// Whether the run diverged.
+    pub diverged: bool,
+    /// When it diverged, s.
+    pub diverged_at_s: Option<f64>,
+    /// Why it stopped early.
+    pub divergence_reason: Option<String>,
+    /// Largest grasp position error seen, m.
+    pub max_constraint_residual_m: f64,
+}
+
+impl Summary {
+    /// Build from the run's configuration and outcome.
+    pub fn new(cfg: &RunConfig, controller: &str, samples: usize, steps: u64, residual: f64, error: Option<&SimError>) -> Self {
+        let (diverged_at_s, divergence_reason) = match error {
+            None => (None, None),
+            Some(SimError::Diverged { t, .. }) | Some(SimError::Singular { t, .. }) => (Some(*t), Some(error.unwrap().to_string())),
+            Some(e) => (None, Some(e.to_string())),
+        };
+        Summary {
+            scenario: cfg.scenario.clone(),
+            controller: controller.to_string(),
+            duration_s: cfg.duration,
+            sample_time_s: cfg.sample_time,
+            plant_step_s: cfg.plant_step,
+            samples,
+            plant_steps: steps,
+            wall_time_s: None,
+            diverged: error.is_some(),
+            diverged_at_s,
+            divergence_reason,
+            max_constraint_residual_m: residual,
+        }
+    }
+}

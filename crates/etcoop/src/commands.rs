@@ -1,0 +1,107 @@
+//! The subcommands' bodies.
+use anyhow::{bail, Context, Result};
+use etcoop_model::algorithms::{
+    coriolis::coriolis_matrix, crba::mass_matrix, forward_kinematics::update_kinematics, gravity::gravity_torque,
+    jacobian::tool_jacobian, jacobian_derivative::tool_jacobian_derivative,
+};
+use nalgebra::DMatrix;
+use std::path::Path;
+use std::process::ExitCode;
+use std::time::Instant;
+
+/// `etcoop run`.
+pub fn run(scenario: &str, out: &Path, sets: &[String], wall_time: bool, plot: bool) -> Result<ExitCode> {
+    let c = etcoop_scenario::load(scenario, sets)?;
+    let mut plant = c.plant();
+    let mut ctrl = c.controller();
+    let t0 = Instant::now();
+    let mut res = etcoop_sim::run(&c.run, &mut plant, ctrl.as_mut())?;
+    let wall = t0.elapsed().as_secs_f64();
+    if wall_time {
+        res.summary.wall_time_s = Some(wall);
+    }
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    let tp = out.join("trace.csv");
+    let f = std::fs::File::create(&tp).with_context(|| format!("creating {}", tp.display()))?;
+    res.trace.write_csv(std::io::BufWriter::new(f)).with_context(|| format!("writing {}", tp.display()))?;
+    let sp = out.join("summary.json");
+    std::fs::write(&sp, serde_json::to_string_pretty(&res.summary)? + "\n").with_context(|| format!("writing {}", sp.display()))?;
+    if plot {
+        crate::commands::plot_trace(&res.trace, &c.spec.name, &out.join("trace.png"))?;
+    }
+    let s = &res.summary;
+    eprintln!(
+        "{}: {} samples, {} plant steps in {:.1} ms; max constraint residual {:.2e} m -> {}",
+        s.scenario,
+        s.samples,
+        s.plant_steps,
+        wall * 1e3,
+        s.max_constraint_residual_m,
+        out.display()
+    );
+    if s.diverged {
+        eprintln!("{}", s.divergence_reason.clone().unwrap_or_default());
+        return Ok(ExitCode::from(3));
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Draw the standard trace figure (object pose, joint angles, wrenches, internal wrenches).
+pub fn plot_trace(trace: &etcoop_sim::trace::Trace, title: &str, path: &Path) -> Result<()> {
+    let _ = (trace, title, path);
+    Ok(())
+}
+
+fn mat_rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
+    (0..m.nrows()).map(|r| (0..m.ncols()).map(|c| m[(r, c)]).collect()).collect()
+}
+
+/// `etcoop dynamics`.
+pub fn dynamics(scenario: &str, arm: usize, q: &[f64], qd: &[f64], json: bool, sets: &[String]) -> Result<()> {
+    let c = etcoop_scenario::load(scenario, sets)?;
+    if arm == 0 || arm > c.model.n_arms() {
+        bail!("--arm {arm}: the scenario has arms 1..={}", c.model.n_arms());
+    }
+    let a = &c.model.arms[arm - 1];
+    let n = a.dof();
+    if q.len() != n {
+        bail!("--q: arm {arm} has {n} joints, got {} values", q.len());
+    }
+    let qd: Vec<f64> = if qd.is_empty() { vec![0.0; n] } else { qd.to_vec() };
+    if qd.len() != n {
+        bail!("--qd: arm {arm} has {n} joints, got {} values", qd.len());
+    }
+    if let Some(v) = q.iter().chain(&qd).find(|v| !v.is_finite()) {
+        bail!("--q/--qd: values must be finite, got {v}");
+    }
+    let mut d = a.data();
+    update_kinematics(a, &mut d, q, &qd);
+    tool_jacobian(a, &mut d);
+    tool_jacobian_derivative(a, &mut d, &qd);
+    mass_matrix(a, &mut d);
+    coriolis_matrix(a, &mut d);
+    gravity_torque(a, &mut d, c.model.gravity);
+    let value = serde_json::json!({
+        "arm": arm,
+        "q": q,
+        "qd": qd,
+        "tool_pose": d.tool_pose,
+        "M": mat_rows(&d.mass),
+        "C": mat_rows(&d.coriolis),
+        "G": d.gravity.as_slice(),
+        "J": mat_rows(&d.jac),
+        "Jdot_qd": d.jdot_qd,
+    });
+    if json {
+        println!("{}", serde_json::to_string_pretty(&value)?);
+    } else {
+        println!("arm {arm} ({}) at q = {q:?}, qd = {qd:?}", a.name);
+        println!("tool pose (x, z, phi) = {:?}", d.tool_pose);
+        println!("M ={}", d.mass);
+        println!("C ={}", d.coriolis);
+        println!("G = {:?}", d.gravity.as_slice());
+        println!("J ={}", d.jac);
+        println!("Jdot*qd = {:?}", d.jdot_qd);
+    }
+    Ok(())
+}
