@@ -14,7 +14,17 @@ fn bench(c: &mut Criterion) {
     let tau_d = vec![0.1; 6];
     c.bench_function("closed_chain_dynamics (paper, k=2, n=3)", |b| {
         b.iter(|| {
-            closed_chain_dynamics(&sys, &mut ws, black_box(q.as_slice()), qd.as_slice(), xo, xod, &tau, &tau_d).unwrap();
+            closed_chain_dynamics(
+                &sys,
+                &mut ws,
+                black_box(q.as_slice()),
+                qd.as_slice(),
+                xo,
+                xod,
+                &tau,
+                &tau_d,
+            )
+            .unwrap();
             black_box(ws.xodd)
         })
     });

@@ -11,7 +11,9 @@ fn main() {
     let qd = vec![0.0; 6];
     let zero = vec![0.0; 6];
     closed_chain_dynamics(&sys, &mut ws, q.as_slice(), &qd, xo, [0.0; 3], &zero, &zero).unwrap();
-    for i in 0..2 { println!("det J{} = {}", i, ws.arms[i].jac.determinant()); }
+    for i in 0..2 {
+        println!("det J{} = {}", i, ws.arms[i].jac.determinant());
+    }
     println!("passive xodd {:?} F {:?}", ws.xodd, ws.wrench);
     let (wp, _) = grasp_pseudo_inverse(&ws.w_from());
     let go = nalgebra::DVector::from_vec(vec![0.0, 5.0 * 9.8, 0.0]);
@@ -22,7 +24,9 @@ fn main() {
         let j = &ws.arms[i].jac;
         let f = fo.rows(3 * i, 3);
         let t = &ws.arms[i].gravity + j.transpose() * f;
-        for r in 0..3 { tau[3 * i + r] = t[r]; }
+        for r in 0..3 {
+            tau[3 * i + r] = t[r];
+        }
     }
     closed_chain_dynamics(&sys, &mut ws, q.as_slice(), &qd, xo, [0.0; 3], &tau, &zero).unwrap();
     println!("gc xodd {:?} F {:?} qdd {:?}", ws.xodd, ws.wrench, ws.qdd);

@@ -61,11 +61,15 @@ fn random_arm(rng: &mut Rng, n: usize) -> ArmModel {
 }
 
 fn mat(m: &DMatrix<f64>) -> Value {
-    json!((0..m.nrows()).map(|r| (0..m.ncols()).map(|c| m[(r, c)]).collect::<Vec<_>>()).collect::<Vec<_>>())
+    json!((0..m.nrows())
+        .map(|r| (0..m.ncols()).map(|c| m[(r, c)]).collect::<Vec<_>>())
+        .collect::<Vec<_>>())
 }
 
 fn main() -> std::io::Result<()> {
-    let out = std::env::args().nth(1).unwrap_or_else(|| "target/urdf-check".into());
+    let out = std::env::args()
+        .nth(1)
+        .unwrap_or_else(|| "target/urdf-check".into());
     std::fs::create_dir_all(&out)?;
     let sys = paper_system();
     let g = sys.gravity;
@@ -85,7 +89,10 @@ fn main() -> std::io::Result<()> {
             let (q, v): (Vec<f64>, Vec<f64>) = if c == 0 {
                 (vec![0.0; n], vec![0.0; n])
             } else {
-                ((0..n).map(|_| rng.range(-PI, PI)).collect(), (0..n).map(|_| rng.range(-2.0, 2.0)).collect())
+                (
+                    (0..n).map(|_| rng.range(-PI, PI)).collect(),
+                    (0..n).map(|_| rng.range(-2.0, 2.0)).collect(),
+                )
             };
             let mut d = arm.data();
             update_kinematics(arm, &mut d, &q, &v);
@@ -109,7 +116,10 @@ fn main() -> std::io::Result<()> {
         }));
     }
     let manifest = json!({ "gravity": g, "arms": entries });
-    std::fs::write(format!("{out}/manifest.json"), serde_json::to_string_pretty(&manifest).unwrap())?;
+    std::fs::write(
+        format!("{out}/manifest.json"),
+        serde_json::to_string_pretty(&manifest).unwrap(),
+    )?;
     println!("wrote {} arms to {out}", arms.len());
     Ok(())
 }

@@ -108,7 +108,11 @@ impl ArmModel {
             value,
         };
         if self.links.is_empty() {
-            return Err(bad(format!("{path}.links"), "an arm needs at least one link", 0.0));
+            return Err(bad(
+                format!("{path}.links"),
+                "an arm needs at least one link",
+                0.0,
+            ));
         }
         for (name, v) in [
             ("base[0]", self.base[0]),
@@ -145,21 +149,41 @@ impl ArmModel {
                 return Err(bad(format!("{p}.mass"), "must be positive", l.mass));
             }
             if l.inertia < 0.0 {
-                return Err(bad(format!("{p}.inertia"), "must be non-negative", l.inertia));
+                return Err(bad(
+                    format!("{p}.inertia"),
+                    "must be non-negative",
+                    l.inertia,
+                ));
             }
             if l.gear_ratio <= 0.0 {
-                return Err(bad(format!("{p}.gear_ratio"), "must be positive", l.gear_ratio));
+                return Err(bad(
+                    format!("{p}.gear_ratio"),
+                    "must be positive",
+                    l.gear_ratio,
+                ));
             }
             if l.rotor_inertia < 0.0 {
-                return Err(bad(format!("{p}.rotor_inertia"), "must be non-negative", l.rotor_inertia));
+                return Err(bad(
+                    format!("{p}.rotor_inertia"),
+                    "must be non-negative",
+                    l.rotor_inertia,
+                ));
             }
             if l.friction < 0.0 {
-                return Err(bad(format!("{p}.friction"), "must be non-negative", l.friction));
+                return Err(bad(
+                    format!("{p}.friction"),
+                    "must be non-negative",
+                    l.friction,
+                ));
             }
         }
         for (i, v) in self.tool_offset.iter().enumerate() {
             if !v.is_finite() {
-                return Err(bad(format!("{path}.tool_offset[{i}]"), "must be finite", *v));
+                return Err(bad(
+                    format!("{path}.tool_offset[{i}]"),
+                    "must be finite",
+                    *v,
+                ));
             }
         }
         Ok(())

@@ -13,6 +13,7 @@
 //! `ω × r = ω·(−r_z, r_x)` (we write `perp(r) = (−r_z, r_x)`).
 
 #![warn(missing_docs)]
+#![allow(clippy::needless_range_loop)]
 
 pub mod algorithms;
 pub mod arm;

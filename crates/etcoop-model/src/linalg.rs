@@ -11,7 +11,7 @@ pub fn cholesky_in_place(a: &mut DMatrix<f64>, n: usize) -> Result<(), (usize, f
         for k in 0..j {
             d -= a[(j, k)] * a[(j, k)];
         }
-        if !(d > 0.0) || !d.is_finite() {
+        if d.is_nan() || d <= 0.0 || !d.is_finite() {
             return Err((j, d));
         }
         let d = d.sqrt();
@@ -73,9 +73,17 @@ pub fn mat_t_vec(a: &DMatrix<f64>, x: &[f64], y: &mut [f64]) {
 /// (whichever is smaller). Allocates: use at set-up and in checks, not in the hot path.
 pub fn sigma_min(a: &DMatrix<f64>) -> f64 {
     let (r, c) = a.shape();
-    let g = if r <= c { a * a.transpose() } else { a.transpose() * a };
+    let g = if r <= c {
+        a * a.transpose()
+    } else {
+        a.transpose() * a
+    };
     let ev = g.symmetric_eigenvalues();
-    ev.iter().cloned().fold(f64::INFINITY, f64::min).max(0.0).sqrt()
+    ev.iter()
+        .cloned()
+        .fold(f64::INFINITY, f64::min)
+        .max(0.0)
+        .sqrt()
 }
 
 /// Euclidean norm of a slice.

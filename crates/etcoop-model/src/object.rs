@@ -28,7 +28,12 @@ impl ObjectModel {
             if !v.is_finite() || v < 0.0 || (strict && v == 0.0) {
                 return Err(ModelError::InvalidParameter {
                     field: format!("{path}.{name}"),
-                    reason: if strict { "must be positive and finite" } else { "must be non-negative and finite" }.into(),
+                    reason: if strict {
+                        "must be positive and finite"
+                    } else {
+                        "must be non-negative and finite"
+                    }
+                    .into(),
                     value: v,
                 });
             }

@@ -40,10 +40,21 @@ pub fn paper_system() -> SystemModel {
             scorbot_planar_3r("arm1", [-1.0, 0.0], Elbow::Down),
             scorbot_planar_3r("arm2", [1.2, 0.0], Elbow::Down),
         ],
-        object: ObjectModel { mass: 5.0, inertia: 0.1, length: 1.5, height: 0.05 },
+        object: ObjectModel {
+            mass: 5.0,
+            inertia: 0.1,
+            length: 1.5,
+            height: 0.05,
+        },
         grasps: vec![
-            Grasp { point: [-0.75, 0.0], angle: 0.0 },
-            Grasp { point: [0.75, 0.0], angle: std::f64::consts::PI },
+            Grasp {
+                point: [-0.75, 0.0],
+                angle: 0.0,
+            },
+            Grasp {
+                point: [0.75, 0.0],
+                angle: std::f64::consts::PI,
+            },
         ],
         gravity: 9.8,
         baumgarte_kp: 2500.0,

@@ -121,7 +121,11 @@ impl SystemModel {
             tool_jacobian(arm, &mut d);
             let s = sigma_min(&d.jac);
             if s < SINGULAR_SIGMA {
-                return Err(ModelError::Singular { arm: i, sigma_min: s, limit: SINGULAR_SIGMA });
+                return Err(ModelError::Singular {
+                    arm: i,
+                    sigma_min: s,
+                    limit: SINGULAR_SIGMA,
+                });
             }
         }
         Ok(q)
@@ -138,8 +142,15 @@ impl SystemModel {
             forward_kinematics(arm, &mut d, q.rows(o, n).as_slice());
             tool_jacobian(arm, &mut d);
             let wt = crate::algorithms::grasp_map::grasp_transpose(xo, &self.grasps[i]);
-            let ve = nalgebra::DVector::from_iterator(3, (0..3).map(|r| (0..3).map(|c| wt[r][c] * xod[c]).sum()));
-            let pinv = d.jac.clone().pseudo_inverse(1e-12).expect("SVD of a 3×n matrix converges");
+            let ve = nalgebra::DVector::from_iterator(
+                3,
+                (0..3).map(|r| (0..3).map(|c| wt[r][c] * xod[c]).sum()),
+            );
+            let pinv = d
+                .jac
+                .clone()
+                .pseudo_inverse(1e-12)
+                .expect("SVD of a 3×n matrix converges");
             qd.rows_mut(o, n).copy_from(&(pinv * ve));
         }
         qd
@@ -199,8 +210,16 @@ impl SystemData {
             xodd: [0.0; 3],
             eps: vec![0.0; 3 * k],
             eps_dot: vec![0.0; 3 * k],
-            chol: model.arms.iter().map(|a| DMatrix::zeros(a.dof(), a.dof())).collect(),
-            minv_jt: model.arms.iter().map(|a| DMatrix::zeros(a.dof(), 3)).collect(),
+            chol: model
+                .arms
+                .iter()
+                .map(|a| DMatrix::zeros(a.dof(), a.dof()))
+                .collect(),
+            minv_jt: model
+                .arms
+                .iter()
+                .map(|a| DMatrix::zeros(a.dof(), 3))
+                .collect(),
             y: model.arms.iter().map(|a| vec![0.0; a.dof()]).collect(),
             wt: vec![[[0.0; 3]; 3]; k],
             tmp: model.arms.iter().map(|a| vec![0.0; a.dof()]).collect(),

@@ -14,22 +14,61 @@
 //! written as an XML comment with the value; tools that model rotor inertia (MuJoCo `armature`,
 //! Pinocchio `model.armature`) must set it from there. Viscous friction goes to `<dynamics damping>`.
 //! The tool point is a fixed `tool` link.
+//!
+//! MuJoCo requires each inertia to satisfy the triangle inequality (`ixx + iyy ≥ izz` and its
+//! permutations): with `ixx = izz = iyy/2` every one holds (two with equality). Numbers are
+//! written with Rust's shortest round-trip `Display` (no exponent, no `-0`), names are
+//! XML-escaped. Checked against Pinocchio and MuJoCo by `tools/urdf-check/check_urdf.py`.
 use crate::arm::ArmModel;
 use std::fmt::Write;
+
+/// A number as URDF text: shortest round-trip decimal, with `-0` written as `0`.
+fn num(v: f64) -> f64 {
+    if v == 0.0 {
+        0.0
+    } else {
+        v
+    }
+}
+
+/// Escape the five XML special characters of an attribute value.
+fn xml_escape(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    for c in s.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&apos;"),
+            _ => out.push(c),
+        }
+    }
+    out
+}
 
 /// URDF text of `arm` (robot name = arm name).
 pub fn arm_to_urdf(arm: &ArmModel) -> String {
     let mut s = String::new();
-    let name = if arm.name.is_empty() { "arm" } else { arm.name.as_str() };
+    let name = xml_escape(if arm.name.is_empty() {
+        "arm"
+    } else {
+        arm.name.as_str()
+    });
     let _ = writeln!(s, r#"<?xml version="1.0"?>"#);
-    let _ = writeln!(s, r#"<!-- Exported by etcoop: planar x–z arm; joint axes are -y (angles from +x towards +z); gravity along -z. -->"#);
+    let _ = writeln!(
+        s,
+        r#"<!-- Exported by etcoop: planar x–z arm; joint axes are -y (angles from +x towards +z); gravity along -z. -->"#
+    );
     let _ = writeln!(s, r#"<robot name="{name}">"#);
     let _ = writeln!(s, r#"  <link name="world"/>"#);
     let _ = writeln!(s, r#"  <link name="base"/>"#);
     let _ = writeln!(
         s,
         r#"  <joint name="base_fixed" type="fixed"><parent link="world"/><child link="base"/><origin xyz="{} 0 {}" rpy="0 {} 0"/></joint>"#,
-        arm.base[0], arm.base[1], -arm.base_angle
+        num(arm.base[0]),
+        num(arm.base[1]),
+        num(-arm.base_angle)
     );
     let mut parent = "base".to_string();
     let mut prev_len = 0.0;
@@ -38,7 +77,12 @@ pub fn arm_to_urdf(arm: &ArmModel) -> String {
         let iyy = l.inertia;
         let _ = writeln!(s, r#"  <link name="{link}">"#);
         let _ = writeln!(s, r#"    <inertial>"#);
-        let _ = writeln!(s, r#"      <origin xyz="{} 0 {}" rpy="0 0 0"/>"#, l.com[0], l.com[1]);
+        let _ = writeln!(
+            s,
+            r#"      <origin xyz="{} 0 {}" rpy="0 0 0"/>"#,
+            num(l.com[0]),
+            num(l.com[1])
+        );
         let _ = writeln!(s, r#"      <mass value="{}"/>"#, l.mass);
         let _ = writeln!(
             s,
@@ -55,14 +99,19 @@ pub fn arm_to_urdf(arm: &ArmModel) -> String {
             l.length
         );
         let _ = writeln!(s, r#"  </link>"#);
-        let _ = writeln!(s, r#"  <!-- armature (reflected rotor inertia Ge^2 Im) of joint{}: {} kg m^2 -->"#, j + 1, l.reflected_inertia());
+        let _ = writeln!(
+            s,
+            r#"  <!-- armature (reflected rotor inertia Ge^2 Im) of joint{}: {} kg m^2 -->"#,
+            j + 1,
+            l.reflected_inertia()
+        );
         let _ = writeln!(
             s,
             r#"  <joint name="joint{}" type="continuous"><parent link="{parent}"/><child link="{link}"/><origin xyz="{} 0 0" rpy="0 {} 0"/><axis xyz="0 -1 0"/><dynamics damping="{}" friction="0"/></joint>"#,
             j + 1,
-            prev_len,
-            -l.offset,
-            l.friction
+            num(prev_len),
+            num(-l.offset),
+            num(l.friction)
         );
         parent = link;
         prev_len = l.length;
@@ -71,7 +120,9 @@ pub fn arm_to_urdf(arm: &ArmModel) -> String {
     let _ = writeln!(
         s,
         r#"  <joint name="tool_fixed" type="fixed"><parent link="{parent}"/><child link="tool"/><origin xyz="{} 0 {}" rpy="0 {} 0"/></joint>"#,
-        arm.tool_offset[0], arm.tool_offset[1], -arm.tool_angle
+        num(arm.tool_offset[0]),
+        num(arm.tool_offset[1]),
+        num(-arm.tool_angle)
     );
     let _ = writeln!(s, "</robot>");
     s

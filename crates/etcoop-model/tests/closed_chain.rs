@@ -11,18 +11,41 @@ use etcoop_model::algorithms::arm_terms::arm_terms;
 use etcoop_model::algorithms::closed_chain::closed_chain_dynamics;
 use etcoop_model::algorithms::coriolis::coriolis_matrix;
 use etcoop_model::algorithms::forward_kinematics::{forward_kinematics, update_kinematics};
-use etcoop_model::algorithms::grasp_map::{grasp_bias, grasp_map, grasp_pseudo_inverse, grasp_transpose};
+use etcoop_model::algorithms::grasp_map::{
+    grasp_bias, grasp_map, grasp_pseudo_inverse, grasp_transpose,
+};
 use etcoop_model::algorithms::gravity::gravity_torque;
 use etcoop_model::algorithms::jacobian::tool_jacobian;
-use etcoop_model::algorithms::reduced_model::{reduced_model, reduced_object_acceleration, ReducedData};
+use etcoop_model::algorithms::reduced_model::{
+    reduced_model, reduced_object_acceleration, ReducedData,
+};
 use etcoop_model::algorithms::rnea::rnea;
 use etcoop_model::presets::paper_system;
 use etcoop_model::SystemModel;
 use nalgebra::{DMatrix, DVector};
 
+/// (system, q, q̇, x_o, ẋ_o, τ, τ_d): one consistent state with its inputs.
+type State = (
+    SystemModel,
+    Vec<f64>,
+    Vec<f64>,
+    [f64; 3],
+    [f64; 3],
+    Vec<f64>,
+    Vec<f64>,
+);
+
 /// Residuals of the equations the closed-chain solution must satisfy, each relative to the size
 /// of its largest term: (constraint at acceleration level, arm equations, object equation).
-fn residuals(sys: &SystemModel, q: &[f64], qd: &[f64], xo: [f64; 3], xod: [f64; 3], tau: &[f64], tau_d: &[f64]) -> ([f64; 3], [f64; 3]) {
+fn residuals(
+    sys: &SystemModel,
+    q: &[f64],
+    qd: &[f64],
+    xo: [f64; 3],
+    xod: [f64; 3],
+    tau: &[f64],
+    tau_d: &[f64],
+) -> ([f64; 3], [f64; 3]) {
     let mut ws = sys.data();
     closed_chain_dynamics(sys, &mut ws, q, qd, xo, xod, tau, tau_d).expect("closed chain solves");
     let f = ws.wrench.clone();
@@ -85,7 +108,15 @@ fn residuals(sys: &SystemModel, q: &[f64], qd: &[f64], xo: [f64; 3], xod: [f64; 
 }
 
 /// Reduced-model object acceleration at the same state.
-fn reduced_xodd(sys: &SystemModel, q: &[f64], qd: &[f64], xo: [f64; 3], xod: [f64; 3], tau: &[f64], tau_d: &[f64]) -> [f64; 3] {
+fn reduced_xodd(
+    sys: &SystemModel,
+    q: &[f64],
+    qd: &[f64],
+    xo: [f64; 3],
+    xod: [f64; 3],
+    tau: &[f64],
+    tau_d: &[f64],
+) -> [f64; 3] {
     let mut ws = sys.data();
     arm_terms(sys, &mut ws, q, qd, xo, xod);
     let mut rd = ReducedData::new(sys);
@@ -95,33 +126,55 @@ fn reduced_xodd(sys: &SystemModel, q: &[f64], qd: &[f64], xo: [f64; 3], xod: [f6
 
 /// States of the paper preset: x_o = (0.1 ± 0.05, 0.1 ± 0.05, ±0.1), q from
 /// `grasp_configuration`, q̇ from `grasp_velocity` with random ẋ_o, random τ (±5 N m) and τ_d (±1 N m).
-fn paper_states(n: usize) -> Vec<(SystemModel, Vec<f64>, Vec<f64>, [f64; 3], [f64; 3], Vec<f64>, Vec<f64>)> {
+fn paper_states(n: usize) -> Vec<State> {
     let mut rng = Rng::new(0x9A9E);
     let sys = paper_system();
     (0..n)
         .map(|_| {
-            let xo = [0.1 + rng.range(-0.05, 0.05), 0.1 + rng.range(-0.05, 0.05), rng.range(-0.1, 0.1)];
-            let xod = [rng.range(-0.5, 0.5), rng.range(-0.5, 0.5), rng.range(-1.0, 1.0)];
+            let xo = [
+                0.1 + rng.range(-0.05, 0.05),
+                0.1 + rng.range(-0.05, 0.05),
+                rng.range(-0.1, 0.1),
+            ];
+            let xod = [
+                rng.range(-0.5, 0.5),
+                rng.range(-0.5, 0.5),
+                rng.range(-1.0, 1.0),
+            ];
             let q = sys.grasp_configuration(xo).expect("reachable");
             let qd = sys.grasp_velocity(&q, xo, xod);
             let nj = sys.n_joints();
             let tau = rng.vec(nj, -5.0, 5.0);
             let tau_d = rng.vec(nj, -1.0, 1.0);
-            (sys.clone(), q.as_slice().to_vec(), qd.as_slice().to_vec(), xo, xod, tau, tau_d)
+            (
+                sys.clone(),
+                q.as_slice().to_vec(),
+                qd.as_slice().to_vec(),
+                xo,
+                xod,
+                tau,
+                tau_d,
+            )
         })
         .collect()
 }
 
 /// Random systems: k = 2–3 arms with 3 or 4 joints each (4 = redundant), random object and
 /// grasps, exact grasp configuration, q̇ = J⁺Wᵀẋ_o, random τ and τ_d.
-fn random_states(n: usize, allow_redundant: bool) -> Vec<(SystemModel, Vec<f64>, Vec<f64>, [f64; 3], [f64; 3], Vec<f64>, Vec<f64>)> {
+fn random_states(n: usize, allow_redundant: bool) -> Vec<State> {
     let mut rng = Rng::new(if allow_redundant { 0x4ED } else { 0x3D });
     (0..n)
         .map(|_| {
             let k = rng.int(2, 3);
-            let dofs: Vec<usize> = (0..k).map(|_| if allow_redundant { rng.int(3, 4) } else { 3 }).collect();
+            let dofs: Vec<usize> = (0..k)
+                .map(|_| if allow_redundant { rng.int(3, 4) } else { 3 })
+                .collect();
             let (sys, xo, q) = random_system(&mut rng, &dofs);
-            let xod = [rng.range(-0.5, 0.5), rng.range(-0.5, 0.5), rng.range(-1.0, 1.0)];
+            let xod = [
+                rng.range(-0.5, 0.5),
+                rng.range(-0.5, 0.5),
+                rng.range(-1.0, 1.0),
+            ];
             let qd = sys.grasp_velocity(&DVector::from_vec(q.clone()), xo, xod);
             let nj = sys.n_joints();
             let tau = rng.vec(nj, -5.0, 5.0);
@@ -139,14 +192,24 @@ fn random_states(n: usize, allow_redundant: bool) -> Vec<(SystemModel, Vec<f64>,
 fn closed_chain_solution_satisfies_its_equations() {
     let mut worst = [0.0_f64; 3];
     let mut worst_eps: f64 = 0.0;
-    let states: Vec<_> = paper_states(CASES).into_iter().chain(random_states(CASES, true)).collect();
+    let states: Vec<_> = paper_states(CASES)
+        .into_iter()
+        .chain(random_states(CASES, true))
+        .collect();
     for (case, (sys, q, qd, xo, xod, tau, tau_d)) in states.iter().enumerate() {
         // The state is consistent: ε, ε̇ vanish (to round-off).
         let mut ws = sys.data();
         arm_terms(sys, &mut ws, q, qd, *xo, *xod);
-        let e = ws.eps.iter().chain(&ws.eps_dot).fold(0.0_f64, |a, v| a.max(v.abs()));
+        let e = ws
+            .eps
+            .iter()
+            .chain(&ws.eps_dot)
+            .fold(0.0_f64, |a, v| a.max(v.abs()));
         worst_eps = worst_eps.max(e);
-        assert!(e < 1e-11, "case {case}: inconsistent state, |ε|,|ε̇| = {e:e}");
+        assert!(
+            e < 1e-11,
+            "case {case}: inconsistent state, |ε|,|ε̇| = {e:e}"
+        );
         // w_from agrees with grasp_map.
         let mut w = DMatrix::zeros(3, 3 * sys.n_arms());
         grasp_map(*xo, &sys.grasps, &mut w);
@@ -155,7 +218,10 @@ fn closed_chain_solution_satisfies_its_equations() {
         for l in 0..3 {
             worst[l] = worst[l].max(r[l]);
         }
-        assert!(r.iter().all(|v| *v < 1e-10), "case {case}: residuals (constraint, arms, object) = {r:?}");
+        assert!(
+            r.iter().all(|v| *v < 1e-10),
+            "case {case}: residuals (constraint, arms, object) = {r:?}"
+        );
     }
     println!("closed chain residuals (rel): constraint {:e}, arms {:e}, object {:e}; state |ε|,|ε̇| ≤ {worst_eps:e}", worst[0], worst[1], worst[2]);
 }
@@ -168,7 +234,10 @@ fn reduced_model_matches_closed_chain() {
     let mut worst_paper: f64 = 0.0;
     let paper = paper_states(CASES);
     let n_paper = paper.len();
-    let states: Vec<_> = paper.into_iter().chain(random_states(CASES, false)).collect();
+    let states: Vec<_> = paper
+        .into_iter()
+        .chain(random_states(CASES, false))
+        .collect();
     for (case, (sys, q, qd, xo, xod, tau, tau_d)) in states.iter().enumerate() {
         let (_, xodd) = residuals(sys, q, qd, *xo, *xod, tau, tau_d);
         let red = reduced_xodd(sys, q, qd, *xo, *xod, tau, tau_d);
@@ -177,7 +246,10 @@ fn reduced_model_matches_closed_chain() {
         if case < n_paper {
             worst_paper = worst_paper.max(e);
         }
-        assert!(e <= 1e-9, "case {case}: |ẍ_o(closed) − ẍ_o(reduced)| = {e:e} (closed {xodd:?}, reduced {red:?})");
+        assert!(
+            e <= 1e-9,
+            "case {case}: |ẍ_o(closed) − ẍ_o(reduced)| = {e:e} (closed {xodd:?}, reduced {red:?})"
+        );
     }
     println!("reduced vs closed chain: max |Δẍ_o| = {worst:e} (paper preset: {worst_paper:e})");
 }
@@ -203,13 +275,19 @@ fn reduced_model_properties() {
             for (i, arm) in sys.arms.iter().enumerate() {
                 let mut d = arm.data();
                 let o = sys.offset(i);
-                update_kinematics(arm, &mut d, &q.as_slice()[o..o + 3], &qd.as_slice()[o..o + 3]);
+                update_kinematics(
+                    arm,
+                    &mut d,
+                    &q.as_slice()[o..o + 3],
+                    &qd.as_slice()[o..o + 3],
+                );
                 coriolis_matrix(arm, &mut d);
                 cs.push(d.coriolis.clone());
             }
             let mut jt = DMatrix::zeros(sys.n_joints(), 3 * sys.n_arms());
             for i in 0..sys.n_arms() {
-                jt.view_mut((3 * i, 3 * i), (3, 3)).copy_from(&ws.arms[i].jac.transpose());
+                jt.view_mut((3 * i, 3 * i), (3, 3))
+                    .copy_from(&ws.arms[i].jac.transpose());
             }
             (rd, cs, jt)
         };
@@ -230,12 +308,20 @@ fn reduced_model_properties() {
         let xm = [xo[0] - h * xod[0], xo[1] - h * xod[1], xo[2] - h * xod[2]];
         let (rp, _, _) = eval(xp);
         let (rm, _, _) = eval(xm);
-        let mbar_dot = DMatrix::from_fn(3, 3, |r, c| (rp.mbar[(r, c)] - rm.mbar[(r, c)]) / (2.0 * h));
+        let mbar_dot =
+            DMatrix::from_fn(3, 3, |r, c| (rp.mbar[(r, c)] - rm.mbar[(r, c)]) / (2.0 * h));
         let eta_dot = (&rp.eta - &rm.eta) / (2.0 * h);
         let mut ct = DMatrix::zeros(6, 3);
         let mut ws = sys.data();
         let q = sys.grasp_configuration(xo).unwrap();
-        arm_terms(&sys, &mut ws, q.as_slice(), sys.grasp_velocity(&q, xo, xod).as_slice(), xo, xod);
+        arm_terms(
+            &sys,
+            &mut ws,
+            q.as_slice(),
+            sys.grasp_velocity(&q, xo, xod).as_slice(),
+            xo,
+            xod,
+        );
         for i in 0..2 {
             let m = &ws.arms[i].mass;
             let blk = m * eta_dot.rows(3 * i, 3) + &cs[i] * rd.eta.rows(3 * i, 3);
@@ -275,14 +361,34 @@ fn gravity_compensation_holds_the_paper_object() {
         tau[3 * i..3 * i + 3].copy_from_slice(t.as_slice());
     }
     let zero = vec![0.0; 6];
-    closed_chain_dynamics(&sys, &mut ws, q.as_slice(), &zero, xo, [0.0; 3], &tau, &zero).unwrap();
+    closed_chain_dynamics(
+        &sys,
+        &mut ws,
+        q.as_slice(),
+        &zero,
+        xo,
+        [0.0; 3],
+        &tau,
+        &zero,
+    )
+    .unwrap();
     let a = ws.xodd.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
     let qa = ws.qdd.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
     let mut fe: f64 = 0.0;
     for i in 0..2 {
-        fe = fe.max(max_abs_diff_slice(&ws.wrench[3 * i..3 * i + 3], &[0.0, 24.5, 0.0]));
+        fe = fe.max(max_abs_diff_slice(
+            &ws.wrench[3 * i..3 * i + 3],
+            &[0.0, 24.5, 0.0],
+        ));
     }
-    println!("gravity compensation: |ẍ_o| = {a:e}, |q̈| = {qa:e}, max |F_i − (0, 24.5, 0)| = {fe:e} N");
-    assert!(a < 1e-9 && qa < 1e-9, "object/arms accelerate: {:?} {:?}", ws.xodd, ws.qdd);
+    println!(
+        "gravity compensation: |ẍ_o| = {a:e}, |q̈| = {qa:e}, max |F_i − (0, 24.5, 0)| = {fe:e} N"
+    );
+    assert!(
+        a < 1e-9 && qa < 1e-9,
+        "object/arms accelerate: {:?} {:?}",
+        ws.xodd,
+        ws.qdd
+    );
     assert!(fe < 1e-9, "F = {:?}", ws.wrench);
 }

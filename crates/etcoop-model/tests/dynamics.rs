@@ -47,8 +47,11 @@ fn gravity(arm: &ArmModel, q: &[f64]) -> Vec<f64> {
     d.gravity.as_slice().to_vec()
 }
 
+/// (arm, q, q̇, q̈).
+type Case = (ArmModel, Vec<f64>, Vec<f64>, Vec<f64>);
+
 /// Random arms plus the paper's two arms (the presets must pass the same checks).
-fn arms(seed: u64) -> Vec<(ArmModel, Vec<f64>, Vec<f64>, Vec<f64>)> {
+fn arms(seed: u64) -> Vec<Case> {
     let mut rng = Rng::new(seed);
     let mut out = Vec::new();
     for arm in paper_system().arms {
@@ -78,16 +81,27 @@ fn crba_equals_rnea_columns() {
         for j in 0..n {
             let mut e = vec![0.0; n];
             e[j] = 1.0;
-            cols.set_column(j, &DVector::from_vec(inverse_dynamics(&arm, &q, &zero, &e, 0.0)));
+            cols.set_column(
+                j,
+                &DVector::from_vec(inverse_dynamics(&arm, &q, &zero, &e, 0.0)),
+            );
         }
         let err = max_abs_diff(&m, &cols);
         worst = worst.max(err);
         assert!(err < 1e-10, "case {case}: |M_crba − M_rnea| = {err:e}");
-        assert!(max_abs_diff(&m, &m.transpose()) == 0.0, "case {case}: M not symmetric");
-        assert!(m.clone().cholesky().is_some(), "case {case}: M not positive definite");
+        assert!(
+            max_abs_diff(&m, &m.transpose()) == 0.0,
+            "case {case}: M not symmetric"
+        );
+        assert!(
+            m.clone().cholesky().is_some(),
+            "case {case}: M not positive definite"
+        );
         let full = DVector::from_vec(inverse_dynamics(&arm, &q, &qd, &qdd, G));
         let bias = DVector::from_vec(inverse_dynamics(&arm, &q, &qd, &zero, G));
-        let lin = (&full - (&m * DVector::from_column_slice(&qdd) + bias)).abs().max();
+        let lin = (&full - (&m * DVector::from_column_slice(&qdd) + bias))
+            .abs()
+            .max();
         worst_lin = worst_lin.max(lin);
         assert!(lin < 1e-10, "case {case}: rnea not affine in q̈: {lin:e}");
     }
@@ -121,7 +135,9 @@ fn coriolis_is_christoffel_and_mdot_minus_2c_is_skew() {
             })
             .collect();
         let chr = DMatrix::from_fn(n, n, |i, j| {
-            (0..n).map(|k| 0.5 * (dm[k][(i, j)] + dm[j][(i, k)] - dm[i][(j, k)]) * qd[k]).sum::<f64>()
+            (0..n)
+                .map(|k| 0.5 * (dm[k][(i, j)] + dm[j][(i, k)] - dm[i][(j, k)]) * qd[k])
+                .sum::<f64>()
         });
         let err = max_abs_diff(&c, &chr);
         worst_chr = worst_chr.max(err);
@@ -146,7 +162,11 @@ fn bias_and_gravity_match_rnea_and_potential_gradient() {
     let mut worst_grad: f64 = 0.0;
     let potential = |arm: &ArmModel, q: &[f64]| -> f64 {
         let (_, coms, _, _) = reference_fk(arm, q);
-        arm.links.iter().zip(&coms).map(|(l, c)| l.mass * G * c[1]).sum()
+        arm.links
+            .iter()
+            .zip(&coms)
+            .map(|(l, c)| l.mass * G * c[1])
+            .sum()
     };
     for (case, (arm, q, qd, _)) in arms(0xB1A5).into_iter().enumerate() {
         let n = arm.dof();
@@ -196,13 +216,19 @@ fn kinetic_energy_matches_link_velocities() {
         let mut w = 0.0;
         for (k, l) in arm.links.iter().enumerate() {
             w += qd[k];
-            let v = [(cp[k][0] - cm[k][0]) / (2.0 * h), (cp[k][1] - cm[k][1]) / (2.0 * h)];
+            let v = [
+                (cp[k][0] - cm[k][0]) / (2.0 * h),
+                (cp[k][1] - cm[k][1]) / (2.0 * h),
+            ];
             t_links += 0.5 * l.mass * (v[0] * v[0] + v[1] * v[1]) + 0.5 * l.inertia * w * w;
             t_links += 0.5 * l.gear_ratio * l.gear_ratio * l.rotor_inertia * qd[k] * qd[k];
         }
         let e = (t_m - t_links).abs() / t_m.max(1e-3);
         worst = worst.max(e);
-        assert!(e < 1e-8, "case {case}: ½q̇ᵀMq̇ = {t_m}, Σ link energies = {t_links}");
+        assert!(
+            e < 1e-8,
+            "case {case}: ½q̇ᵀMq̇ = {t_m}, Σ link energies = {t_links}"
+        );
     }
     println!("kinetic energy: max relative difference = {worst:e}");
 }

@@ -4,19 +4,28 @@
 mod common;
 
 use common::*;
-use etcoop_model::algorithms::grasp_map::{grasp_bias, grasp_map, grasp_pose, grasp_pseudo_inverse, grasp_transpose};
+use etcoop_model::algorithms::grasp_map::{
+    grasp_bias, grasp_map, grasp_pose, grasp_pseudo_inverse, grasp_transpose,
+};
 use etcoop_model::{cross2, Grasp};
 use nalgebra::{DMatrix, DVector};
 use std::f64::consts::PI;
 
 fn random_grasps(rng: &mut Rng, k: usize) -> Vec<Grasp> {
     (0..k)
-        .map(|_| Grasp { point: [rng.range(-0.8, 0.8), rng.range(-0.3, 0.3)], angle: rng.range(-PI, PI) })
+        .map(|_| Grasp {
+            point: [rng.range(-0.8, 0.8), rng.range(-0.3, 0.3)],
+            angle: rng.range(-PI, PI),
+        })
         .collect()
 }
 
 fn random_pose(rng: &mut Rng) -> [f64; 3] {
-    [rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), rng.range(-PI, PI)]
+    [
+        rng.range(-1.0, 1.0),
+        rng.range(-1.0, 1.0),
+        rng.range(-PI, PI),
+    ]
 }
 
 /// `W_iᵀ = ∂g_i/∂x_o` (central difference, h = 1e-6: truncation ~h²|ρ|/6 ≈ 1e-13, round-off
@@ -30,7 +39,11 @@ fn grasp_transpose_and_bias_match_finite_differences() {
     for case in 0..CASES {
         let g = &random_grasps(&mut rng, 1)[0];
         let xo = random_pose(&mut rng);
-        let xod = [rng.range(-2.0, 2.0), rng.range(-2.0, 2.0), rng.range(-2.0, 2.0)];
+        let xod = [
+            rng.range(-2.0, 2.0),
+            rng.range(-2.0, 2.0),
+            rng.range(-2.0, 2.0),
+        ];
         let wt = grasp_transpose(xo, g);
         for c in 0..3 {
             let mut e = [0.0; 3];
@@ -41,7 +54,11 @@ fn grasp_transpose_and_bias_match_finite_differences() {
                 let fd = (xp[r] - xm[r]) / (2.0 * h);
                 let err = (wt[r][c] - fd).abs();
                 worst_w = worst_w.max(err);
-                assert!(err < 1e-8, "case {case}: W_iᵀ[{r}][{c}] = {} vs FD {fd}", wt[r][c]);
+                assert!(
+                    err < 1e-8,
+                    "case {case}: W_iᵀ[{r}][{c}] = {} vs FD {fd}",
+                    wt[r][c]
+                );
             }
         }
         let wt_xod = |t: f64| -> [f64; 3] {
@@ -94,7 +111,12 @@ fn grasp_map_statics_and_internal_forces() {
         let e_int = (&w * &fi).abs().max() / f.abs().max();
         let e_idem = max_abs_diff(&(&proj * &proj), &proj);
         let e_sym = max_abs_diff(&proj, &proj.transpose());
-        for (name, e) in [("W W† − I", e_id), ("W F_I", e_int), ("P² − P", e_idem), ("P − Pᵀ", e_sym)] {
+        for (name, e) in [
+            ("W W† − I", e_id),
+            ("W F_I", e_int),
+            ("P² − P", e_idem),
+            ("P − Pᵀ", e_sym),
+        ] {
             worst = worst.max(e);
             assert!(e < 1e-12, "case {case}: |{name}| = {e:e}");
         }

@@ -41,7 +41,10 @@ fn forward_kinematics_matches_reference() {
             worst = worst.max((d.omega[j] - w).abs());
         }
         worst = worst.max(max_abs_diff_slice(&d.tool_pose, &tool));
-        assert!(worst < 1e-13, "case {case}: FK differs from reference by {worst:e}");
+        assert!(
+            worst < 1e-13,
+            "case {case}: FK differs from reference by {worst:e}"
+        );
     }
     println!("FK vs reference: max |Δ| = {worst:e}");
 }
@@ -76,7 +79,10 @@ fn jacobian_matches_finite_difference() {
         let mut d = arm.data();
         update_kinematics(&arm, &mut d, &q, &qd);
         let jq = &j * nalgebra::DVector::from_column_slice(&qd);
-        assert!(max_abs_diff_slice(&d.tool_twist, jq.as_slice()) < 1e-13, "case {case}: twist ≠ J q̇");
+        assert!(
+            max_abs_diff_slice(&d.tool_twist, jq.as_slice()) < 1e-13,
+            "case {case}: twist ≠ J q̇"
+        );
     }
     println!("Jacobian vs FD: max relative error = {worst:e}");
 }
@@ -101,17 +107,31 @@ fn jacobian_derivative_matches_finite_difference() {
         tool_jacobian(&arm, &mut d);
         tool_jacobian_derivative(&arm, &mut d, &qd);
         let h = 1e-6;
-        let fd = (jacobian(&arm, &axpy(&q, h, &qd)) - jacobian(&arm, &axpy(&q, -h, &qd))) / (2.0 * h);
+        let fd =
+            (jacobian(&arm, &axpy(&q, h, &qd)) - jacobian(&arm, &axpy(&q, -h, &qd))) / (2.0 * h);
         let err = max_abs_diff(&d.jac_dot, &fd) / scale(&fd, 1.0);
         worst_jd = worst_jd.max(err);
         assert!(err < 1e-7, "case {case}: |J̇ − FD| rel = {err:e}");
         let jdqd = &d.jac_dot * nalgebra::DVector::from_column_slice(&qd);
-        assert!(max_abs_diff_slice(&d.jdot_qd, jdqd.as_slice()) < 1e-13, "case {case}: jdot_qd ≠ J̇ q̇");
+        assert!(
+            max_abs_diff_slice(&d.jdot_qd, jdqd.as_slice()) < 1e-13,
+            "case {case}: jdot_qd ≠ J̇ q̇"
+        );
 
         let h = 1e-4;
-        let path = |t: f64| -> Vec<f64> { (0..n).map(|i| q[i] + t * qd[i] + 0.5 * t * t * qdd[i]).collect() };
-        let (xp, x0, xm) = (tool_pose(&arm, &path(h)), tool_pose(&arm, &path(0.0)), tool_pose(&arm, &path(-h)));
-        let acc_fd: Vec<f64> = (0..3).map(|r| (xp[r] - 2.0 * x0[r] + xm[r]) / (h * h)).collect();
+        let path = |t: f64| -> Vec<f64> {
+            (0..n)
+                .map(|i| q[i] + t * qd[i] + 0.5 * t * t * qdd[i])
+                .collect()
+        };
+        let (xp, x0, xm) = (
+            tool_pose(&arm, &path(h)),
+            tool_pose(&arm, &path(0.0)),
+            tool_pose(&arm, &path(-h)),
+        );
+        let acc_fd: Vec<f64> = (0..3)
+            .map(|r| (xp[r] - 2.0 * x0[r] + xm[r]) / (h * h))
+            .collect();
         let acc = &d.jac * nalgebra::DVector::from_column_slice(&qdd) + jdqd;
         let s = acc.abs().max().max(1.0);
         let err = max_abs_diff_slice(acc.as_slice(), &acc_fd) / s;
@@ -151,16 +171,33 @@ fn inverse_kinematics_round_trip() {
             arm.elbow = elbow;
             let q = inverse_kinematics_3r(&arm, 0, target).expect("reachable by construction");
             let x = tool_pose(&arm, &q);
-            let err = (x[0] - target[0]).abs().max((x[1] - target[1]).abs()).max(wrap_angle(x[2] - target[2]).abs());
+            let err = (x[0] - target[0])
+                .abs()
+                .max((x[1] - target[1]).abs())
+                .max(wrap_angle(x[2] - target[2]).abs());
             worst = worst.max(err);
-            assert!(err < 1e-12, "case {cases} {elbow:?}: |FK(IK(x)) − x| = {err:e}");
-            assert!(q.iter().all(|v| v.abs() <= std::f64::consts::PI), "angles wrapped");
+            assert!(
+                err < 1e-12,
+                "case {cases} {elbow:?}: |FK(IK(x)) − x| = {err:e}"
+            );
+            assert!(
+                q.iter().all(|v| v.abs() <= std::f64::consts::PI),
+                "angles wrapped"
+            );
             zs[b] = elbow_z(&arm, &q);
         }
-        assert!(zs[0] >= zs[1], "case {cases}: Up elbow z {} < Down elbow z {}", zs[0], zs[1]);
+        assert!(
+            zs[0] >= zs[1],
+            "case {cases}: Up elbow z {} < Down elbow z {}",
+            zs[0],
+            zs[1]
+        );
         // One of the two branches is the configuration we started from.
         let z0 = elbow_z(&arm, &q0);
-        assert!((z0 - zs[0]).abs() < 1e-9 || (z0 - zs[1]).abs() < 1e-9, "case {cases}: start branch not found");
+        assert!(
+            (z0 - zs[0]).abs() < 1e-9 || (z0 - zs[1]).abs() < 1e-9,
+            "case {cases}: start branch not found"
+        );
     }
     println!("IK round trip: max pose error = {worst:e}");
 }
@@ -173,7 +210,12 @@ fn inverse_kinematics_errors_and_paper_preset() {
     let arm = &sys.arms[0];
     let far = [arm.base[0] + 2.0, arm.base[1], 0.0];
     match inverse_kinematics_3r(arm, 7, far) {
-        Err(ModelError::Unreachable { arm: 7, reach, dist, .. }) => {
+        Err(ModelError::Unreachable {
+            arm: 7,
+            reach,
+            dist,
+            ..
+        }) => {
             assert!((reach - 0.442).abs() < 1e-12);
             assert!(dist > reach);
         }
@@ -181,7 +223,10 @@ fn inverse_kinematics_errors_and_paper_preset() {
     }
     let mut rng = Rng::new(3);
     let two = random_arm(&mut rng, 2);
-    assert!(matches!(inverse_kinematics_3r(&two, 0, [0.0; 3]), Err(ModelError::Unsupported(_))));
+    assert!(matches!(
+        inverse_kinematics_3r(&two, 0, [0.0; 3]),
+        Err(ModelError::Unsupported(_))
+    ));
     // The preset's grasp configuration reproduces the grasp poses.
     let xo = [0.15, 0.10, 0.0];
     let q = sys.grasp_configuration(xo).unwrap();
@@ -193,5 +238,8 @@ fn inverse_kinematics_errors_and_paper_preset() {
         assert!(wrap_angle(x[2] - g[2]).abs() < 1e-12);
     }
     // Unreachable object pose for the preset.
-    assert!(matches!(sys.grasp_configuration([0.1, 2.0, 0.0]), Err(ModelError::Unreachable { .. })));
+    assert!(matches!(
+        sys.grasp_configuration([0.1, 2.0, 0.0]),
+        Err(ModelError::Unreachable { .. })
+    ));
 }

@@ -2,7 +2,9 @@
 mod common;
 
 use common::*;
-use etcoop_model::linalg::{cholesky_in_place, cholesky_solve_in_place, mat_t_vec, mat_vec, norm, sigma_min};
+use etcoop_model::linalg::{
+    cholesky_in_place, cholesky_solve_in_place, mat_t_vec, mat_vec, norm, sigma_min,
+};
 use nalgebra::{DMatrix, DVector};
 
 /// Random SPD `A = B Bᵀ + n·0.1 I` (cond < 1e4 for n ≤ 12). The factor equals nalgebra's `L`
@@ -34,7 +36,10 @@ fn cholesky_matches_nalgebra() {
         let x_ref = chol.solve(&rhs);
         let e_x = max_abs_diff_slice(&x, x_ref.as_slice()) / x_ref.abs().max().max(1.0);
         worst = worst.max(e_l).max(e_x);
-        assert!(e_l < 1e-12 && e_x < 1e-12, "case {case} (n = {n}): |ΔL| = {e_l:e}, |Δx| rel = {e_x:e}");
+        assert!(
+            e_l < 1e-12 && e_x < 1e-12,
+            "case {case} (n = {n}): |ΔL| = {e_l:e}, |Δx| rel = {e_x:e}"
+        );
     }
     println!("Cholesky vs nalgebra: max error = {worst:e}");
 }
@@ -63,13 +68,24 @@ fn small_kernels_match_nalgebra() {
         let y = DVector::from_fn(r, |_, _| rng.range(-1.0, 1.0));
         let mut out = vec![0.0; r];
         mat_vec(&a, x.as_slice(), &mut out);
-        assert!(max_abs_diff_slice(&out, (&a * &x).as_slice()) < 1e-12, "case {case}");
+        assert!(
+            max_abs_diff_slice(&out, (&a * &x).as_slice()) < 1e-12,
+            "case {case}"
+        );
         let mut out = vec![0.0; c];
         mat_t_vec(&a, y.as_slice(), &mut out);
-        assert!(max_abs_diff_slice(&out, (a.transpose() * &y).as_slice()) < 1e-12, "case {case}");
+        assert!(
+            max_abs_diff_slice(&out, (a.transpose() * &y).as_slice()) < 1e-12,
+            "case {case}"
+        );
         assert!((norm(x.as_slice()) - x.norm()).abs() < 1e-14);
         let sv = a.singular_values();
         let s_ref = sv.min();
-        assert!((sigma_min(&a) - s_ref).abs() < 1e-7 * sv.max(), "case {case}: σ_min {} vs {}", sigma_min(&a), s_ref);
+        assert!(
+            (sigma_min(&a) - s_ref).abs() < 1e-7 * sv.max(),
+            "case {case}: σ_min {} vs {}",
+            sigma_min(&a),
+            s_ref
+        );
     }
 }

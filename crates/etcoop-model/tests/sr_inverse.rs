@@ -55,7 +55,9 @@ fn bounded_near_singularity() {
     let sr = SrInverse::default();
     let arm = scorbot_planar_3r("a", [0.0, 0.0], Elbow::Up);
     // Largest weight over a fine grid of λ in (0, 2λ⁺].
-    let sup_w = (1..=200_000).map(|i| sr.weight(2.0 * sr.lambda_plus * i as f64 / 200_000.0)).fold(0.0_f64, f64::max);
+    let sup_w = (1..=200_000)
+        .map(|i| sr.weight(2.0 * sr.lambda_plus * i as f64 / 200_000.0))
+        .fold(0.0_f64, f64::max);
     let damped_peak = 1.0 / (2.0 * sr.damping.sqrt());
     let bound = sup_w.max(damped_peak).max(1.0 / sr.lambda_plus);
     let mut worst_norm: f64 = 0.0;
@@ -66,7 +68,10 @@ fn bounded_near_singularity() {
         let (js, smin) = sr.invert3(&j);
         let norm = js.singular_values().max();
         worst_norm = worst_norm.max(norm);
-        assert!(norm.is_finite() && norm <= bound * (1.0 + 1e-12), "q2 = {q2:e}: ‖J^#‖ = {norm} > {bound}");
+        assert!(
+            norm.is_finite() && norm <= bound * (1.0 + 1e-12),
+            "q2 = {q2:e}: ‖J^#‖ = {norm} > {bound}"
+        );
         if smin <= sr.lambda_minus {
             // Only the damped term acts on the smallest singular value.
             assert!(norm <= damped_peak.max(1.0 / sr.lambda_plus) * (1.0 + 1e-12));
@@ -83,7 +88,9 @@ fn bounded_near_singularity() {
     let (js, smin) = sr.invert3(&j);
     assert!(smin < 1e-12);
     let svd = j.svd(true, true);
-    let i_min = (0..3).min_by(|a, b| svd.singular_values[*a].total_cmp(&svd.singular_values[*b])).unwrap();
+    let i_min = (0..3)
+        .min_by(|a, b| svd.singular_values[*a].total_cmp(&svd.singular_values[*b]))
+        .unwrap();
     let v_null = svd.v_t.unwrap().row(i_min).transpose();
     assert!((js * j * v_null).norm() < 1e-9);
 }
@@ -92,22 +99,38 @@ fn bounded_near_singularity() {
 /// the blend is C^∞ with all derivatives 0 at λ⁻, and has slope 0 at λ⁺), and `s` is monotone.
 #[test]
 fn weight_continuous_at_blend_edges() {
-    for sr in [SrInverse::default(), SrInverse { lambda_plus: 0.1, lambda_minus: 0.01, damping: 1e-3 }] {
+    for sr in [
+        SrInverse::default(),
+        SrInverse {
+            lambda_plus: 0.1,
+            lambda_minus: 0.01,
+            damping: 1e-3,
+        },
+    ] {
         for edge in [sr.lambda_plus, sr.lambda_minus] {
             let d = 1e-12;
             let (a, b) = (sr.weight(edge - d), sr.weight(edge + d));
-            assert!((a - b).abs() <= 1e-6 * a.abs().max(b.abs()), "edge {edge}: w jumps {a} → {b}");
+            assert!(
+                (a - b).abs() <= 1e-6 * a.abs().max(b.abs()),
+                "edge {edge}: w jumps {a} → {b}"
+            );
             let (sa, sb) = (sr.blend(edge - d), sr.blend(edge + d));
             assert!((sa - sb).abs() < 1e-6, "edge {edge}: s jumps {sa} → {sb}");
         }
         assert_eq!(sr.blend(sr.lambda_plus), 1.0);
         assert_eq!(sr.blend(sr.lambda_minus), 0.0);
-        assert_eq!(sr.weight(sr.lambda_plus * 2.0), 1.0 / (sr.lambda_plus * 2.0));
+        assert_eq!(
+            sr.weight(sr.lambda_plus * 2.0),
+            1.0 / (sr.lambda_plus * 2.0)
+        );
         let mut prev = 0.0;
         for i in 0..=10_000 {
             let l = sr.lambda_minus + (sr.lambda_plus - sr.lambda_minus) * i as f64 / 10_000.0;
             let s = sr.blend(l);
-            assert!((0.0..=1.0).contains(&s) && s >= prev, "s not monotone at λ = {l}");
+            assert!(
+                (0.0..=1.0).contains(&s) && s >= prev,
+                "s not monotone at λ = {l}"
+            );
             prev = s;
         }
     }

@@ -6,6 +6,7 @@
 //! [`controllers::Controller`] trait), [`closed_loop`] (the documented step sequence),
 //! [`trace`] (what a run produces) and [`summary`].
 #![warn(missing_docs)]
+#![allow(clippy::needless_range_loop)]
 
 pub mod closed_loop;
 pub mod controllers;

@@ -48,8 +48,7 @@ pub fn run(scenario: &str, out: &Path, sets: &[String], wall_time: bool, plot: b
 
 /// Draw the standard trace figure (object pose, joint angles, wrenches, internal wrenches).
 pub fn plot_trace(trace: &etcoop_sim::trace::Trace, title: &str, path: &Path) -> Result<()> {
-    let _ = (trace, title, path);
-    Ok(())
+    crate::plots::plot_trace(trace, title, path)
 }
 
 fn mat_rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {

@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 mod commands;
+mod plots;
 
 /// Networked, event-triggered control of cooperative robot arms carrying a common object.
 #[derive(Parser, Debug)]

@@ -13,7 +13,14 @@ use crate::wrap_angle;
 
 /// Fill `ws.arms[*]` (kinematics, `jac`, `jdot_qd`, `mass`, `bias`), `ws.wt`, `ws.eps`,
 /// `ws.eps_dot` at state `(q, q̇, x_o, ẋ_o)`.
-pub fn arm_terms(sys: &SystemModel, ws: &mut SystemData, q: &[f64], qd: &[f64], xo: [f64; 3], xod: [f64; 3]) {
+pub fn arm_terms(
+    sys: &SystemModel,
+    ws: &mut SystemData,
+    q: &[f64],
+    qd: &[f64],
+    xo: [f64; 3],
+    xod: [f64; 3],
+) {
     let mut off = 0;
     for i in 0..sys.n_arms() {
         let arm = &sys.arms[i];

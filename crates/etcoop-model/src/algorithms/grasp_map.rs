@@ -51,7 +51,9 @@ pub fn grasp_map(xo: [f64; 3], grasps: &[Grasp], w: &mut DMatrix<f64>) {
 /// Allocates; controllers keep their own buffers.
 pub fn grasp_pseudo_inverse(w: &DMatrix<f64>) -> (DMatrix<f64>, DMatrix<f64>) {
     let wwt = w * w.transpose();
-    let inv = wwt.try_inverse().expect("W Wᵀ is invertible for any rigid grasp set");
+    let inv = wwt
+        .try_inverse()
+        .expect("W Wᵀ is invertible for any rigid grasp set");
     let wp = w.transpose() * inv;
     let n = w.ncols();
     let proj = DMatrix::identity(n, n) - &wp * w;
@@ -78,7 +80,9 @@ pub fn grasp_pinv_apply(wt: &[[[f64; 3]; 3]], v: [f64; 3], out: &mut [f64]) {
         let m = nalgebra::Matrix3::from_fn(|r, c| b[r][c]);
         wwt += m.transpose() * m;
     }
-    let inv = wwt.try_inverse().expect("W Wᵀ is invertible for any rigid grasp set");
+    let inv = wwt
+        .try_inverse()
+        .expect("W Wᵀ is invertible for any rigid grasp set");
     let u = inv * nalgebra::Vector3::new(v[0], v[1], v[2]);
     for (i, b) in wt.iter().enumerate() {
         for r in 0..3 {

@@ -11,7 +11,11 @@ use crate::error::ModelError;
 use crate::{rot, wrap_angle};
 
 /// Joint angles (3) reaching tool pose `target`; `arm` is the index used in errors.
-pub fn inverse_kinematics_3r(model: &ArmModel, arm: usize, target: [f64; 3]) -> Result<[f64; 3], ModelError> {
+pub fn inverse_kinematics_3r(
+    model: &ArmModel,
+    arm: usize,
+    target: [f64; 3],
+) -> Result<[f64; 3], ModelError> {
     if model.dof() != 3 {
         return Err(ModelError::Unsupported(format!(
             "arm {arm}: closed-form inverse kinematics needs a 3-joint chain, this one has {}",
@@ -22,7 +26,10 @@ pub fn inverse_kinematics_3r(model: &ArmModel, arm: usize, target: [f64; 3]) -> 
     let l2 = model.links[1].length;
     let th3 = target[2] - model.tool_angle;
     let t = rot(th3, model.tool_offset);
-    let w = [target[0] - t[0] - model.base[0], target[1] - t[1] - model.base[1]];
+    let w = [
+        target[0] - t[0] - model.base[0],
+        target[1] - t[1] - model.base[1],
+    ];
     let d2 = w[0] * w[0] + w[1] * w[1];
     let c = (d2 - l1 * l1 - l2 * l2) / (2.0 * l1 * l2);
     if !(-1.0..=1.0).contains(&c) || !c.is_finite() {

@@ -67,7 +67,9 @@ pub fn reduced_model(
         let wt = Matrix3::from_fn(|r, c| ws.wt[i][r][c]);
         wwt += wt.transpose() * wt;
     }
-    let wwt_inv = wwt.try_inverse().ok_or(ModelError::Unsupported("W Wᵀ is singular".into()))?;
+    let wwt_inv = wwt
+        .try_inverse()
+        .ok_or(ModelError::Unsupported("W Wᵀ is singular".into()))?;
     let go = sys.object.gravity_wrench(sys.gravity);
     let mo = sys.object.mass_diag();
     rd.mbar = Matrix3::from_diagonal(&nalgebra::Vector3::new(mo[0], mo[1], mo[2]));
@@ -86,7 +88,14 @@ pub fn reduced_model(
             Some(s) => s.invert3(&j),
             None => {
                 let smin = j.singular_values().min();
-                (j.try_inverse().ok_or(ModelError::Singular { arm: i, sigma_min: smin, limit: 0.0 })?, smin)
+                (
+                    j.try_inverse().ok_or(ModelError::Singular {
+                        arm: i,
+                        sigma_min: smin,
+                        limit: 0.0,
+                    })?,
+                    smin,
+                )
             }
         };
         rd.j_inv[i] = jinv;
@@ -109,7 +118,9 @@ pub fn reduced_model(
         let qdd0 = jinv * (gb - jdqd);
         let m = Matrix3::from_fn(|r, c| d.mass[(r, c)]);
         let wpg = wp_i * nalgebra::Vector3::new(go[0], go[1], go[2]);
-        let ht = m * qdd0 + nalgebra::Vector3::new(d.bias[0], d.bias[1], d.bias[2]) + j.transpose() * wpg;
+        let ht = m * qdd0
+            + nalgebra::Vector3::new(d.bias[0], d.bias[1], d.bias[2])
+            + j.transpose() * wpg;
         for r in 0..3 {
             rd.qdd0[off + r] = qdd0[r];
             rd.h_t[off + r] = ht[r];
@@ -121,7 +132,11 @@ pub fn reduced_model(
 }
 
 /// Object acceleration of the reduced model, `ẍ_o = M̄⁻¹ ηᵀ(τ − τ_d − h_t)`.
-pub fn reduced_object_acceleration(rd: &ReducedData, tau: &[f64], tau_d: &[f64]) -> Result<[f64; 3], ModelError> {
+pub fn reduced_object_acceleration(
+    rd: &ReducedData,
+    tau: &[f64],
+    tau_d: &[f64],
+) -> Result<[f64; 3], ModelError> {
     let mut rhs = nalgebra::Vector3::zeros();
     for r in 0..rd.eta.nrows() {
         let u = tau[r] - tau_d[r] - rd.h_t[r];
@@ -129,7 +144,11 @@ pub fn reduced_object_acceleration(rd: &ReducedData, tau: &[f64], tau_d: &[f64])
             rhs[c] += rd.eta[(r, c)] * u;
         }
     }
-    let chol = rd.mbar.cholesky().ok_or(ModelError::NotPositiveDefinite { what: "reduced mass matrix M̄", row: 0, pivot: 0.0 })?;
+    let chol = rd.mbar.cholesky().ok_or(ModelError::NotPositiveDefinite {
+        what: "reduced mass matrix M̄",
+        row: 0,
+        pivot: 0.0,
+    })?;
     let x = chol.solve(&rhs);
     Ok([x[0], x[1], x[2]])
 }

@@ -13,7 +13,11 @@ use crate::arm::{ArmData, ArmModel};
 
 #[inline]
 fn cross_m(m: [f64; 3], mp: [f64; 3]) -> [f64; 3] {
-    [0.0, -m[0] * mp[2] + mp[0] * m[2], m[0] * mp[1] - mp[0] * m[1]]
+    [
+        0.0,
+        -m[0] * mp[2] + mp[0] * m[2],
+        m[0] * mp[1] - mp[0] * m[1],
+    ]
 }
 
 #[inline]
@@ -23,7 +27,14 @@ fn cross_f(m: [f64; 3], f: [f64; 3]) -> [f64; 3] {
 
 /// Joint torques `tau` (n) for `(q̇, q̈)` at the configuration of the last forward kinematics,
 /// under gravity `g` (m/s², along −z).
-pub fn rnea(model: &ArmModel, data: &mut ArmData, qd: &[f64], qdd: &[f64], g: f64, tau: &mut [f64]) {
+pub fn rnea(
+    model: &ArmModel,
+    data: &mut ArmData,
+    qd: &[f64],
+    qdd: &[f64],
+    g: f64,
+    tau: &mut [f64],
+) {
     spatial_quantities(model, data);
     let n = model.dof();
     let mut v = [0.0; 3];

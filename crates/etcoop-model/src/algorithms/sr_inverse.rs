@@ -19,7 +19,11 @@ pub struct SrInverse {
 
 impl Default for SrInverse {
     fn default() -> Self {
-        SrInverse { lambda_plus: 0.02, lambda_minus: 0.005, damping: 1e-4 }
+        SrInverse {
+            lambda_plus: 0.02,
+            lambda_minus: 0.005,
+            damping: 1e-4,
+        }
     }
 }
 

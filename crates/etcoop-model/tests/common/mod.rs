@@ -90,7 +90,11 @@ pub fn random_arm(rng: &mut Rng, n: usize) -> ArmModel {
         links: (0..n).map(|_| random_link(rng)).collect(),
         tool_offset: [rng.range(0.05, 0.2), rng.range(-0.05, 0.05)],
         tool_angle: rng.range(-PI, PI),
-        elbow: if rng.sign() > 0.0 { Elbow::Up } else { Elbow::Down },
+        elbow: if rng.sign() > 0.0 {
+            Elbow::Up
+        } else {
+            Elbow::Down
+        },
     }
 }
 
@@ -102,13 +106,20 @@ pub fn random_arm_any(rng: &mut Rng) -> ArmModel {
 
 /// A random joint configuration (±π) and velocity (±2 rad/s) and acceleration (±5 rad/s²).
 pub fn random_state(rng: &mut Rng, n: usize) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
-    (rng.vec(n, -PI, PI), rng.vec(n, -2.0, 2.0), rng.vec(n, -5.0, 5.0))
+    (
+        rng.vec(n, -PI, PI),
+        rng.vec(n, -2.0, 2.0),
+        rng.vec(n, -5.0, 5.0),
+    )
 }
+
+/// (joint positions, centre-of-mass positions, absolute link angles, tool pose).
+pub type ReferenceFk = (Vec<[f64; 2]>, Vec<[f64; 2]>, Vec<f64>, [f64; 3]);
 
 /// Independent reference forward kinematics (written out from the definitions in `arm.rs`, not
 /// from the library's loop): returns (joint positions, centre-of-mass positions, absolute link
 /// angles, tool pose).
-pub fn reference_fk(arm: &ArmModel, q: &[f64]) -> (Vec<[f64; 2]>, Vec<[f64; 2]>, Vec<f64>, [f64; 3]) {
+pub fn reference_fk(arm: &ArmModel, q: &[f64]) -> ReferenceFk {
     let n = arm.dof();
     let mut joints = Vec::with_capacity(n);
     let mut coms = Vec::with_capacity(n);
@@ -120,7 +131,10 @@ pub fn reference_fk(arm: &ArmModel, q: &[f64]) -> (Vec<[f64; 2]>, Vec<[f64; 2]>,
         let (s, c) = th.sin_cos();
         joints.push([x, z]);
         thetas.push(th);
-        coms.push([x + c * l.com[0] - s * l.com[1], z + s * l.com[0] + c * l.com[1]]);
+        coms.push([
+            x + c * l.com[0] - s * l.com[1],
+            z + s * l.com[0] + c * l.com[1],
+        ]);
         if j + 1 < n {
             x += l.length * c;
             z += l.length * s;
@@ -128,7 +142,11 @@ pub fn reference_fk(arm: &ArmModel, q: &[f64]) -> (Vec<[f64; 2]>, Vec<[f64; 2]>,
     }
     let (s, c) = th.sin_cos();
     let t = arm.tool_offset;
-    let tool = [x + c * t[0] - s * t[1], z + s * t[0] + c * t[1], th + arm.tool_angle];
+    let tool = [
+        x + c * t[0] - s * t[1],
+        z + s * t[0] + c * t[1],
+        th + arm.tool_angle,
+    ];
     (joints, coms, thetas, tool)
 }
 
@@ -153,7 +171,10 @@ pub fn max_abs_diff(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
 /// Max-abs entry of `a − b` for slices.
 pub fn max_abs_diff_slice(a: &[f64], b: &[f64]) -> f64 {
     assert_eq!(a.len(), b.len());
-    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
 }
 
 /// Max-abs entry of a matrix (at least `floor`, for relative tolerances).
@@ -167,7 +188,11 @@ pub fn scale(a: &DMatrix<f64>, floor: f64) -> f64 {
 /// the grasp pose of the object at `xo`. Returns the system, `xo` and the stacked `q` it was
 /// built at (for 3R arms `grasp_configuration` may return the other elbow branch).
 pub fn random_system(rng: &mut Rng, dofs: &[usize]) -> (SystemModel, [f64; 3], Vec<f64>) {
-    let xo = [rng.range(-0.3, 0.3), rng.range(-0.3, 0.3), rng.range(-0.5, 0.5)];
+    let xo = [
+        rng.range(-0.3, 0.3),
+        rng.range(-0.3, 0.3),
+        rng.range(-0.5, 0.5),
+    ];
     let k = dofs.len();
     let mut arms = Vec::with_capacity(k);
     let mut grasps = Vec::with_capacity(k);
@@ -176,14 +201,23 @@ pub fn random_system(rng: &mut Rng, dofs: &[usize]) -> (SystemModel, [f64; 3], V
         // Grasp points spread around the object centre.
         let ang = 2.0 * PI * i as f64 / k as f64 + rng.range(-0.3, 0.3);
         let r = rng.range(0.1, 0.4);
-        let grasp = Grasp { point: [r * ang.cos(), r * ang.sin()], angle: rng.range(-PI, PI) };
+        let grasp = Grasp {
+            point: [r * ang.cos(), r * ang.sin()],
+            angle: rng.range(-PI, PI),
+        };
         let target = grasp_pose(xo, &grasp);
         loop {
             let mut arm = random_arm(rng, n);
             arm.name = format!("arm{i}");
             // Keep joint 2 (the elbow of a 3R arm) away from the stretched/folded singularity.
             let q: Vec<f64> = (0..n)
-                .map(|j| if j == 1 { rng.sign() * rng.range(0.4, PI - 0.4) } else { rng.range(-PI, PI) })
+                .map(|j| {
+                    if j == 1 {
+                        rng.sign() * rng.range(0.4, PI - 0.4)
+                    } else {
+                        rng.range(-PI, PI)
+                    }
+                })
                 .collect();
             // Rotate the whole arm about its base by δ so the tool angle matches, then translate.
             arm.base = [0.0, 0.0];
@@ -209,7 +243,12 @@ pub fn random_system(rng: &mut Rng, dofs: &[usize]) -> (SystemModel, [f64; 3], V
     }
     let sys = SystemModel {
         arms,
-        object: ObjectModel { mass: rng.range(0.5, 6.0), inertia: rng.range(0.01, 0.3), length: 0.5, height: 0.05 },
+        object: ObjectModel {
+            mass: rng.range(0.5, 6.0),
+            inertia: rng.range(0.01, 0.3),
+            length: 0.5,
+            height: 0.05,
+        },
         grasps,
         gravity: 9.8,
         baumgarte_kp: 2500.0,

@@ -1,0 +1,105 @@
+//! The standard figure of one run, drawn from its trace only (style.md §10: reports read the
+//! trace, they never simulate). Layout, 3 × 2 panels, 1500 × 1350 px:
+//!
+//! | | left | right |
+//! |---|---|---|
+//! | 1 | object path in the x–z plane (equal aspect), desired path dashed if the trace has `pxd, pzd` | object pose `px, pz` [m] and `phi` [rad] vs t (desired dashed) |
+//! | 2 | joint angles `q{arm}_{joint}` vs t | applied torques `tau{arm}_{joint}` vs t (sample-and-hold) |
+//! | 3 | wrenches `F{arm}_x, F{arm}_z, F{arm}_m` each end-effector applies on the object | internal wrenches `FI{arm}_*` = (I − W†W)F |
+//!
+//! Columns are found by name (docs/outputs.md), so any number of arms and joints works; a panel
+//! whose columns are absent is drawn with "no data".
+use anyhow::{Context, Result};
+use etcoop_report::{figure, Panel, Series, Style};
+use etcoop_sim::trace::Trace;
+use std::path::Path;
+
+/// Figure size, px.
+const SIZE: (u32, u32) = (1500, 1350);
+
+/// Whether `name` is `{prefix}{arm}_{rest}` with a numeric arm, and `rest` satisfies `tail`.
+fn matches(name: &str, prefix: &str, tail: impl Fn(&str) -> bool) -> bool {
+    let Some(r) = name.strip_prefix(prefix) else { return false };
+    let Some((arm, rest)) = r.split_once('_') else { return false };
+    !arm.is_empty() && arm.bytes().all(|b| b.is_ascii_digit()) && tail(rest)
+}
+
+fn is_index(s: &str) -> bool {
+    !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit())
+}
+
+/// Columns whose names satisfy `pred`, in trace order, with their data.
+fn columns(trace: &Trace, pred: impl Fn(&str) -> bool) -> Vec<(String, Vec<f64>)> {
+    trace
+        .names
+        .iter()
+        .filter(|n| pred(n))
+        .map(|n| (n.clone(), trace.column(n).unwrap_or_default()))
+        .collect()
+}
+
+/// Pretty label for a column name: `q1_2` → `q1,2`, `F2_x` → `F2,x`, `FI1_m` → `FI1,μ`.
+fn label(name: &str) -> String {
+    match name.split_once('_') {
+        Some((head, "m")) => format!("{head},μ"),
+        Some((head, tail)) => format!("{head},{tail}"),
+        None => name.to_string(),
+    }
+}
+
+/// Draw the standard trace figure of a run to `path` (PNG).
+pub fn plot_trace(trace: &Trace, title: &str, path: &Path) -> Result<()> {
+    let col = |n: &str| trace.column(n).unwrap_or_default();
+    let t = col("t");
+    let (px, pz, phi) = (col("px"), col("pz"), col("phi"));
+    let (pxd, pzd, phid) = (col("pxd"), col("pzd"), col("phid"));
+    let has_ref = !pxd.is_empty() && !pzd.is_empty();
+
+    let mut path_panel = Panel::new("object path (x–z plane)", "p_x [m]", "p_z [m]").equal_aspect(true);
+    path_panel = path_panel.with(Series::line("object", &px, &pz));
+    if has_ref {
+        path_panel = path_panel.with(Series::new("desired", &pxd, &pzd, Style::Dashed));
+    }
+    if let (Some(x0), Some(z0)) = (px.first(), pz.first()) {
+        // Start marker (a one-point series is drawn as a dot).
+        path_panel = path_panel.with(Series::new("start", std::slice::from_ref(x0), std::slice::from_ref(z0), Style::Points));
+    }
+
+    let mut pose = Panel::new("object pose", "t [s]", "p_x, p_z [m];  φ [rad]")
+        .with(Series::line("p_x", &t, &px))
+        .with(Series::line("p_z", &t, &pz))
+        .with(Series::line("φ", &t, &phi));
+    if has_ref {
+        pose = pose.with(Series::new("p_x desired", &t, &pxd, Style::Dashed)).with(Series::new(
+            "p_z desired",
+            &t,
+            &pzd,
+            Style::Dashed,
+        ));
+        if !phid.is_empty() {
+            pose = pose.with(Series::new("φ desired", &t, &phid, Style::Dashed));
+        }
+    }
+
+    let q = columns(trace, |n| matches(n, "q", is_index));
+    let tau = columns(trace, |n| matches(n, "tau", is_index));
+    let wrench = columns(trace, |n| matches(n, "F", |r| matches!(r, "x" | "z" | "m")));
+    let internal = columns(trace, |n| matches(n, "FI", |r| matches!(r, "x" | "z" | "m")));
+
+    let panel_of = |title: &str, y: &str, cols: &[(String, Vec<f64>)], style: Style| {
+        cols.iter().fold(Panel::new(title, "t [s]", y), |p, (n, v)| p.with(Series::new(label(n), &t, v, style)))
+    };
+    let panels = vec![
+        path_panel,
+        pose,
+        panel_of("joint angles", "q [rad]", &q, Style::Line),
+        panel_of("applied joint torques (held)", "τ [N m]", &tau, Style::Step),
+        panel_of("wrench of each end-effector on the object", "f [N];  μ [N m]", &wrench, Style::Line),
+        panel_of("internal wrenches (I − W†W) F", "f [N];  μ [N m]", &internal, Style::Line),
+    ];
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    }
+    figure(path, title, &panels, 3, 2, SIZE).with_context(|| format!("drawing {}", path.display()))?;
+    Ok(())
+}
