@@ -17,6 +17,7 @@ pub mod plant;
 pub mod reference;
 pub mod summary;
 pub mod trace;
+pub mod triggers;
 
-pub use closed_loop::{run, RunConfig, RunOutput};
+pub use closed_loop::{run, Blocks, CommStats, RunConfig, RunOutput};
 pub use error::SimError;

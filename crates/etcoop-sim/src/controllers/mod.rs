@@ -9,10 +9,31 @@
 //! - output: the commanded joint torques `τ` (Σn), written into a buffer;
 //! - state update: `x(t_{k+1})` written in place (explicit Euler over `dt` where the law has
 //!   integrators).
+pub mod backstepping;
 pub mod gravity_compensation;
+pub mod object_space;
 pub mod passive;
 
 use crate::error::SimError;
+use nalgebra::DMatrix;
+
+/// Quantities an event-triggering rule may need from the controller (theory §8), refreshed at
+/// every update. Controllers that do not compute a quantity leave it at its default.
+#[derive(Clone, Debug, Default)]
+pub struct TriggerSignals {
+    /// `η e3` (Σn): the joint-space direction along which a torque error changes `V̇`.
+    pub eta_e3: Vec<f64>,
+    /// Dissipation `D(e) ≥ 0` of the time-triggered law (`V̇ ≤ −D − (ηe3)ᵀ(e_m + τ_d)`).
+    pub dissipation: f64,
+    /// Lyapunov function value `V` (excluding the parameter-error term, which is unknown).
+    pub lyapunov: f64,
+    /// `(I − W†W) J⁻ᵀ` (3k × Σn): maps a joint-torque error to the internal wrench it causes.
+    pub internal_map: DMatrix<f64>,
+    /// `‖e_F‖ = ‖F_Id − F_I‖`, N.
+    pub internal_force_error: f64,
+    /// Joint-space state error `x̃ = (q − q_d, q̇ − q̇_d)` stacked per arm (ET-SMC's rule).
+    pub state_error: Vec<f64>,
+}
 
 /// What the sensors report at a sample instant.
 #[derive(Clone, Copy, Debug)]
@@ -61,4 +82,8 @@ pub trait Controller: Send {
         dt: f64,
         tau: &mut [f64],
     ) -> Result<(), SimError>;
+    /// Trigger signals of the last update, for controllers that expose them.
+    fn signals(&self) -> Option<&TriggerSignals> {
+        None
+    }
 }
