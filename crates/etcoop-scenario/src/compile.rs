@@ -1,6 +1,11 @@
 //! Spec → runnable scenario. All validation happens here, once (style.md §2).
 use crate::error::ScenarioError;
-use crate::spec::{ControllerSpec, ScenarioSpec};
+use crate::spec::{ControllerSpec, Evaluation, ScenarioSpec, TriggerSpec};
+use etcoop_sim::controllers::backstepping::{Backstepping, BacksteppingParams, Variant};
+use etcoop_sim::triggers::{
+    dynamic::Dynamic, fixed::Fixed, lyapunov::Lyapunov, relative::Relative, state_error::StateError, switching::Switching,
+    time_triggered::TimeTriggered, TriggerRule,
+};
 use etcoop_model::{ArmModel, Grasp, Link, ModelError, ObjectModel, SystemModel};
 use etcoop_sim::controllers::gravity_compensation::GravityCompensation;
 use etcoop_sim::controllers::passive::Passive;
@@ -138,6 +143,8 @@ pub fn compile(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
         positive(n, v)?;
     }
     check_controller(&spec.controller)?;
+    check_trigger(&spec.trigger)?;
+    spec.network.build(spec.seed).map_err(|m| field("network", m))?;
     let run = RunConfig {
         scenario: spec.name.clone(),
         duration: spec.duration,
@@ -146,13 +153,87 @@ pub fn compile(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
         x0: spec.object.initial_pose,
         v0: spec.object.initial_velocity,
         reference: spec.reference.clone(),
+        continuous: spec.trigger_evaluation == Evaluation::Continuous,
     };
     Ok(Compiled { spec, model, run, limits })
+}
+
+fn check_backstepping(p: &BacksteppingParams) -> Result<(), ScenarioError> {
+    let f = |n: &str| format!("controller.{n}");
+    for (i, v) in p.c1.iter().enumerate() {
+        if !v.is_finite() || *v < 0.0 {
+            return Err(field(f(&format!("c1[{i}]")), format!("must be non-negative and finite, got {v}")));
+        }
+    }
+    for (i, v) in p.c2.iter().enumerate() {
+        if !v.is_finite() || *v <= 0.0 {
+            return Err(field(f(&format!("c2[{i}]")), format!("must be positive and finite, got {v}")));
+        }
+    }
+    for (n, v) in [("c3", p.c3), ("kappa", p.kappa), ("adaptation.gain", p.adaptation.gain), ("adaptation.bound", p.adaptation.bound), ("force.kfp", p.force.kfp), ("force.kfi", p.force.kfi), ("phi_norm_scale", p.phi_norm_scale)] {
+        if !v.is_finite() || v < 0.0 {
+            return Err(field(f(n), format!("must be non-negative and finite, got {v}")));
+        }
+    }
+    positive("controller.delta", p.delta)?;
+    if !p.model_error.is_finite() || p.model_error <= -1.0 {
+        return Err(field(f("model_error"), format!("must be finite and > -1, got {}", p.model_error)));
+    }
+    Ok(())
+}
+
+fn check_trigger(t: &TriggerSpec) -> Result<(), ScenarioError> {
+    let nonneg = |n: &str, v: f64| {
+        if v.is_finite() && v >= 0.0 {
+            Ok(())
+        } else {
+            Err(field(format!("trigger.{n}"), format!("must be non-negative and finite, got {v}")))
+        }
+    };
+    let unit = |n: &str, v: f64| {
+        if v > 0.0 && v < 1.0 {
+            Ok(())
+        } else {
+            Err(field(format!("trigger.{n}"), format!("must lie in (0, 1), got {v}")))
+        }
+    };
+    match t {
+        TriggerSpec::Tt => Ok(()),
+        TriggerSpec::Lyapunov(p) => {
+            unit("xi", p.xi)?;
+            nonneg("epsilon", p.epsilon)?;
+            nonneg("epsilon_f", p.epsilon_f)
+        }
+        TriggerSpec::Dynamic(p) => {
+            unit("xi", p.base.xi)?;
+            nonneg("epsilon", p.base.epsilon)?;
+            positive("trigger.lambda", p.lambda)?;
+            positive("trigger.theta", p.theta)?;
+            nonneg("nu0", p.nu0)
+        }
+        TriggerSpec::Fixed { m } => positive("trigger.m", *m),
+        TriggerSpec::Relative { delta, m1 } => {
+            unit("delta", *delta)?;
+            positive("trigger.m1", *m1)
+        }
+        TriggerSpec::Switching { delta, m1, m2, level } => {
+            unit("delta", *delta)?;
+            positive("trigger.m1", *m1)?;
+            positive("trigger.m2", *m2)?;
+            positive("trigger.level", *level)
+        }
+        TriggerSpec::StateError { rho, beta, lipschitz } => {
+            unit("rho", *rho)?;
+            positive("trigger.beta", *beta)?;
+            positive("trigger.lipschitz", *lipschitz)
+        }
+    }
 }
 
 fn check_controller(c: &ControllerSpec) -> Result<(), ScenarioError> {
     match c {
         ControllerSpec::None => Ok(()),
+        ControllerSpec::Ab(p) | ControllerSpec::Auab(p) | ControllerSpec::Proposed(p) => check_backstepping(p),
         ControllerSpec::GravityCompensation { model_error } => {
             if !model_error.is_finite() || *model_error <= -1.0 {
                 return Err(field("controller.model_error", format!("must be finite and > -1, got {model_error}")));
@@ -192,6 +273,71 @@ impl Compiled {
             ControllerSpec::GravityCompensation { model_error } => {
                 Box::new(GravityCompensation::new(belief(&self.model, *model_error)))
             }
+            ControllerSpec::Ab(p) => Box::new(Backstepping::new(Variant::Ab, p.clone(), belief(&self.model, p.model_error))),
+            ControllerSpec::Auab(p) => Box::new(Backstepping::new(Variant::Auab, p.clone(), belief(&self.model, p.model_error))),
+            ControllerSpec::Proposed(p) => {
+                Box::new(Backstepping::new(Variant::Proposed, p.clone(), belief(&self.model, p.model_error)))
+            }
         }
+    }
+
+    /// A fresh trigger rule for this scenario.
+    pub fn trigger(&self) -> Box<dyn TriggerRule> {
+        match &self.spec.trigger {
+            TriggerSpec::Tt => Box::new(TimeTriggered),
+            TriggerSpec::Lyapunov(p) => Box::new(Lyapunov::new(p.clone())),
+            TriggerSpec::Dynamic(p) => Box::new(Dynamic::new(p.clone())),
+            TriggerSpec::Fixed { m } => Box::new(Fixed { m: *m }),
+            TriggerSpec::Relative { delta, m1 } => Box::new(Relative { delta: *delta, m1: *m1 }),
+            TriggerSpec::Switching { delta, m1, m2, level } => {
+                Box::new(Switching { delta: *delta, m1: *m1, m2: *m2, level: *level })
+            }
+            TriggerSpec::StateError { rho, beta, lipschitz } => Box::new(StateError {
+                sigma: vec![rho * beta / lipschitz; self.model.n_arms()],
+                dofs: self.model.arms.iter().map(|a| a.dof()).collect(),
+            }),
+        }
+    }
+
+    /// A fresh controller→actuator channel for this scenario (seeded from the scenario seed).
+    pub fn channel(&self) -> Box<dyn etcoop_net::Channel> {
+        self.spec.network.build(self.spec.seed).expect("validated in compile")
+    }
+
+    /// Run the scenario once: plant, controller, trigger and channel wired together; the
+    /// summary carries the communication counters, the channel statistics and the metrics
+    /// (transient window 2 s, or half the run if shorter).
+    pub fn run(&self) -> Result<(etcoop_sim::RunOutput, etcoop_sim::CommStats), etcoop_sim::SimError> {
+        let mut plant = self.plant();
+        let mut ctrl = self.controller();
+        let mut trig = self.trigger();
+        let mut chan = self.channel();
+        let (mut out, comm) = etcoop_sim::run(
+            &self.run,
+            &mut plant,
+            etcoop_sim::Blocks { controller: ctrl.as_mut(), trigger: trig.as_mut(), channel: chan.as_mut() },
+        )?;
+        let stats = chan.stats();
+        out.summary.communication = Some(etcoop_sim::summary::Communication {
+            channel: chan.name().to_string(),
+            trigger: trig.name(),
+            transmissions: comm.transmissions,
+            applied: comm.applied,
+            stale: comm.stale,
+            lost: stats.lost,
+            evaluations: comm.evaluations,
+            min_inter_event_s: comm.min_inter_event,
+            payload_bits: comm.payload_bits,
+        });
+        let mut net = serde_json::to_value(stats).unwrap_or(serde_json::Value::Null);
+        if let serde_json::Value::Object(o) = &mut net {
+            o.insert("delay".into(), serde_json::to_value(stats.delay_summary()).unwrap_or_default());
+            o.insert("utilisation".into(), serde_json::json!(stats.utilisation(self.run.duration)));
+        }
+        out.summary.network = Some(net);
+        let window = 2.0f64.min(self.run.duration / 2.0);
+        out.summary.metrics =
+            Some(etcoop_sim::metrics::compute(&out.trace, self.run.sample_time, window, comm.payload_bits, 20));
+        Ok((out, comm))
     }
 }

@@ -9,6 +9,7 @@
 pub mod builtins;
 pub mod compile;
 pub mod error;
+pub mod network;
 pub mod overrides;
 pub mod spec;
 
@@ -20,15 +21,24 @@ pub fn load(name_or_path: &str, sets: &[String]) -> Result<Compiled, ScenarioErr
     let (origin, text) = builtins::source(name_or_path)?;
     let mut value: toml::Value = toml::from_str(&text).map_err(|e| ScenarioError::Parse {
         origin: origin.clone(),
-        message: e.message().to_string(),
+        message: one_line(e.message()),
         line: e.span().map(|s| text[..s.start].lines().count().max(1)),
     })?;
     for s in sets {
         overrides::apply(&mut value, s).map_err(|m| ScenarioError::Override { set: s.clone(), message: m })?;
     }
-    let spec = spec::from_value(value).map_err(|(field, message)| ScenarioError::Field { origin: origin.clone(), field, message })?;
+    let spec = spec::from_value(value)
+        .map_err(|(field, message)| ScenarioError::Field { origin: origin.clone(), field, message: one_line(&message) })?;
     compile(spec).map_err(|e| match e {
         ScenarioError::Field { field, message, .. } => ScenarioError::Field { origin, field, message },
         other => other,
     })
+}
+
+/// Collapse a parser's multi-line message into one line: drop the `in `path`` context lines
+/// serde/toml append (the field path is reported separately) and join the rest with `: `.
+fn one_line(message: &str) -> String {
+    let parts: Vec<&str> =
+        message.lines().map(str::trim).filter(|l| !l.is_empty() && !(l.starts_with("in `") && l.ends_with('`'))).collect();
+    parts.join(": ")
 }

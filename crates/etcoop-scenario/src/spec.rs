@@ -43,6 +43,75 @@ pub struct ScenarioSpec {
     pub reference: Option<Trajectory>,
     /// The controller.
     pub controller: ControllerSpec,
+    /// The event-triggering rule (default: time-triggered).
+    #[serde(default = "default_trigger")]
+    pub trigger: TriggerSpec,
+    /// Evaluate controller and trigger at every plant step (`continuous`) or every sample
+    /// (`periodic`, the default).
+    #[serde(default)]
+    pub trigger_evaluation: Evaluation,
+    /// The controller→actuator channel (default: ideal).
+    #[serde(default)]
+    pub network: crate::network::NetworkSpec,
+}
+
+fn default_trigger() -> TriggerSpec {
+    TriggerSpec::Tt
+}
+
+/// When the trigger is evaluated.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Evaluation {
+    /// At every controller sample (periodic event-triggered control).
+    #[default]
+    Periodic,
+    /// At every plant step.
+    Continuous,
+}
+
+/// The event-triggering rule.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum TriggerSpec {
+    /// Transmit every sample.
+    Tt,
+    /// The proposed Lyapunov rule.
+    Lyapunov(etcoop_sim::triggers::lyapunov::LyapunovParams),
+    /// Dynamic (Girard) version of the Lyapunov rule.
+    Dynamic(etcoop_sim::triggers::dynamic::DynamicParams),
+    /// `|e_m,j| ≥ m`.
+    Fixed {
+        /// Threshold, N·m.
+        m: f64,
+    },
+    /// `|e_m,j| ≥ δ|τ̄_j| + m1`.
+    Relative {
+        /// δ ∈ (0, 1).
+        delta: f64,
+        /// m1 > 0, N·m.
+        m1: f64,
+    },
+    /// Xing's switching threshold.
+    Switching {
+        /// δ ∈ (0, 1).
+        delta: f64,
+        /// m1 > 0, N·m.
+        m1: f64,
+        /// m2 > 0, N·m.
+        m2: f64,
+        /// Switching level D, N·m.
+        level: f64,
+    },
+    /// ET-SMC state-error rule, `σ_i = ρ β / L`.
+    StateError {
+        /// ρ ∈ (0, 1).
+        rho: f64,
+        /// β (the switching gain of the SMC law).
+        beta: f64,
+        /// L, Lipschitz constant.
+        lipschitz: f64,
+    },
 }
 
 fn default_gravity() -> f64 {
@@ -199,6 +268,12 @@ pub enum ControllerSpec {
         #[serde(default)]
         model_error: f64,
     },
+    /// Traditional adaptive backstepping (k1 = c2, k2 = c3).
+    Ab(etcoop_sim::controllers::backstepping::BacksteppingParams),
+    /// State-augmented adaptive backstepping.
+    Auab(etcoop_sim::controllers::backstepping::BacksteppingParams),
+    /// The proposed law: AUAB + nonlinear damping.
+    Proposed(etcoop_sim::controllers::backstepping::BacksteppingParams),
 }
 
 /// Expand presets in the value tree (so `--set` can address preset links), then deserialise with

@@ -222,8 +222,11 @@ pub fn run(cfg: &RunConfig, plant: &mut Plant, blocks: Blocks) -> Result<(RunOut
         }
         f_meas.copy_from_slice(&plant.ws.wrench);
         let reference: Option<Reference> = cfg.reference.as_ref().map(|r| r.eval(t));
+        // The last instant t = T is only recorded: no command is computed for after the run, so
+        // a time-triggered run transmits N_TT = T/dt frames.
+        let last = k == n_steps;
         // 2. controller
-        {
+        if !last {
             let (q, qd, xo, xod) = plant.split(&y);
             let m = Measurement { t, q, qd, xo, xod, wrench: &f_meas };
             if let Err(e) = ctrl.update(&m, reference.as_ref(), &mut xc, period, &mut tau_cmd) {
@@ -231,14 +234,16 @@ pub fn run(cfg: &RunConfig, plant: &mut Plant, blocks: Blocks) -> Result<(RunOut
                 break;
             }
         }
-        comm.evaluations += 1;
+        if !last {
+            comm.evaluations += 1;
+        }
         if let Some(i) = tau_cmd.iter().position(|v| !v.is_finite()) {
             error = Some(SimError::Diverged { t, reason: format!("controller output tau[{i}] is not finite") });
             break;
         }
         // 3. trigger
         let ctx = TriggerContext { t, dt: period, tau: &tau_cmd, tau_sent: &tau_sent, signals: ctrl.signals(), first: seq == 0 };
-        let send = match trigger.decide(&ctx, &mut xt) {
+        let send = match if last { Ok(false) } else { trigger.decide(&ctx, &mut xt) } {
             Ok(s) => s,
             Err(e) => {
                 error = Some(e);

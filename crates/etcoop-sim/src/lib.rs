@@ -13,6 +13,7 @@ pub mod controllers;
 pub mod disturbance;
 pub mod error;
 pub mod integrator;
+pub mod metrics;
 pub mod plant;
 pub mod reference;
 pub mod summary;

@@ -31,6 +31,36 @@ pub struct Summary {
     pub divergence_reason: Option<String>,
     /// Largest grasp position error seen, m.
     pub max_constraint_residual_m: f64,
+    /// Communication counters of the loop.
+    pub communication: Option<Communication>,
+    /// Comparison metrics (computed from the trace).
+    pub metrics: Option<crate::metrics::Metrics>,
+    /// Channel statistics.
+    pub network: Option<serde_json::Value>,
+}
+
+/// Communication counters in the summary.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct Communication {
+    /// Channel model name.
+    pub channel: String,
+    /// Trigger rule name.
+    pub trigger: String,
+    /// Frames transmitted.
+    pub transmissions: u64,
+    /// Frames the actuator applied.
+    pub applied: u64,
+    /// Frames dropped at the actuator as stale or duplicate.
+    pub stale: u64,
+    /// Frames lost in the channel.
+    pub lost: u64,
+    /// Controller evaluations.
+    pub evaluations: u64,
+    /// Smallest inter-event time measured by the loop (s; with continuous evaluation this is
+    /// the minimum over plant steps).
+    pub min_inter_event_s: f64,
+    /// Payload bits per control frame.
+    pub payload_bits: u32,
 }
 
 impl Summary {
@@ -54,6 +84,9 @@ impl Summary {
             diverged_at_s,
             divergence_reason,
             max_constraint_residual_m: residual,
+            communication: None,
+            metrics: None,
+            network: None,
         }
     }
 }

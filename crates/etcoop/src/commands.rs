@@ -12,10 +12,8 @@ use std::time::Instant;
 /// `etcoop run`.
 pub fn run(scenario: &str, out: &Path, sets: &[String], wall_time: bool, plot: bool) -> Result<ExitCode> {
     let c = etcoop_scenario::load(scenario, sets)?;
-    let mut plant = c.plant();
-    let mut ctrl = c.controller();
     let t0 = Instant::now();
-    let mut res = etcoop_sim::run(&c.run, &mut plant, ctrl.as_mut())?;
+    let (mut res, _comm) = c.run()?;
     let wall = t0.elapsed().as_secs_f64();
     if wall_time {
         res.summary.wall_time_s = Some(wall);

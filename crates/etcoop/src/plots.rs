@@ -47,6 +47,11 @@ fn label(name: &str) -> String {
     }
 }
 
+/// A panel of time series, one per column.
+fn panel_of<'a>(t: &'a [f64], title: &str, y: &str, cols: &'a [(String, Vec<f64>)], style: Style) -> Panel<'a> {
+    cols.iter().fold(Panel::new(title, "t [s]", y), |p, (n, v)| p.with(Series::new(label(n), t, v, style)))
+}
+
 /// Draw the standard trace figure of a run to `path` (PNG).
 pub fn plot_trace(trace: &Trace, title: &str, path: &Path) -> Result<()> {
     let col = |n: &str| trace.column(n).unwrap_or_default();
@@ -86,16 +91,13 @@ pub fn plot_trace(trace: &Trace, title: &str, path: &Path) -> Result<()> {
     let wrench = columns(trace, |n| matches(n, "F", |r| matches!(r, "x" | "z" | "m")));
     let internal = columns(trace, |n| matches(n, "FI", |r| matches!(r, "x" | "z" | "m")));
 
-    let panel_of = |title: &str, y: &str, cols: &[(String, Vec<f64>)], style: Style| {
-        cols.iter().fold(Panel::new(title, "t [s]", y), |p, (n, v)| p.with(Series::new(label(n), &t, v, style)))
-    };
     let panels = vec![
         path_panel,
         pose,
-        panel_of("joint angles", "q [rad]", &q, Style::Line),
-        panel_of("applied joint torques (held)", "τ [N m]", &tau, Style::Step),
-        panel_of("wrench of each end-effector on the object", "f [N];  μ [N m]", &wrench, Style::Line),
-        panel_of("internal wrenches (I − W†W) F", "f [N];  μ [N m]", &internal, Style::Line),
+        panel_of(&t, "joint angles", "q [rad]", &q, Style::Line),
+        panel_of(&t, "applied joint torques (held)", "τ [N m]", &tau, Style::Step),
+        panel_of(&t, "wrench of each end-effector on the object", "f [N];  μ [N m]", &wrench, Style::Line),
+        panel_of(&t, "internal wrenches (I − W†W) F", "f [N];  μ [N m]", &internal, Style::Line),
     ];
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;

@@ -116,6 +116,10 @@ pub struct BacksteppingParams {
     pub sr_inverse: Option<SrInverse>,
     /// `‖Φ‖` used in the damping term: Frobenius norm scaled by this factor.
     pub phi_norm_scale: f64,
+    /// Belief error: the controller's masses and inertias are the plant's × (1 + model_error).
+    pub model_error: f64,
+    /// Upper bound of the nonlinear damping gain κ‖Φ‖² (N·s/m in task space).
+    pub damping_max: f64,
 }
 
 impl Default for BacksteppingParams {
@@ -133,6 +137,8 @@ impl Default for BacksteppingParams {
             force: ForceLoopParams::default(),
             sr_inverse: Some(SrInverse::default()),
             phi_norm_scale: 1.0,
+            model_error: 0.0,
+            damping_max: f64::INFINITY,
         }
     }
 }
@@ -288,7 +294,9 @@ impl Controller for Backstepping {
             }
         };
         let kappa = if self.variant == Variant::Proposed { p.kappa } else { 0.0 };
-        let k_damp = p.c3 + kappa * phi_norm2;
+        // Nonlinear damping κ‖Φ‖², saturated at `damping_max`: any positive extra damping keeps
+        // V̇ ≤ −D, and the cap keeps the sampled loop inside its stability region (docs/theory.md).
+        let k_damp = p.c3 + (kappa * phi_norm2).min(p.damping_max);
         // − (ηᵀ)⁺ e2 − k g(e3)
         self.os.eta_t_pinv_mul(e2, &mut self.tmp);
         match p.weighting {

@@ -6,11 +6,12 @@
 //!
 //! ## Regressor (linear in the physical parameters)
 //! Parameters per arm `i` and link `l`: `m_l` (mass), `I_l` (inertia about the centre of mass),
-//! `I_{m,l}` (rotor inertia); then the object's `m_o`, `I_o`. With the centre-of-mass positions
+//! `Ge_l² I_{m,l}` (reflected rotor inertia); then the object's `m_o`, `I_o`. With the centre-of-mass positions
 //! known (geometry is not uncertain here), the columns are
 //! - `m_l`: `J_{c,l}ᵀ(J_{c,l} q̈_r + J̇_{c,l} q̇_r) + g J_{c,l,z}ᵀ` (Slotine–Li with the Christoffel C);
 //! - `I_l`: `J_ωᵀ J_ω q̈_r`, i.e. `Σ_{j≤l} q̈_{r,j}` on rows `≤ l`;
-//! - `I_{m,l}`: `Ge_l² q̈_{r,l}` on row `l`;
+//! - `Ge_l² I_{m,l}` (reflected rotor inertia, the parameter itself so that the columns are of
+//!   the same scale as the others): `q̈_{r,l}` on row `l`;
 //! - `m_o`: `JᵀW†(α̇2_x, α̇2_z + g, 0)`, `I_o`: `JᵀW†(0, 0, α̇2_φ)`.
 //!
 //! ## Force loop (theory §6)
@@ -82,7 +83,7 @@ impl ObjectSpace {
         for a in &self.belief.arms {
             p.extend(a.links.iter().map(|l| l.mass));
             p.extend(a.links.iter().map(|l| l.inertia));
-            p.extend(a.links.iter().map(|l| l.rotor_inertia));
+            p.extend(a.links.iter().map(|l| l.reflected_inertia()));
         }
         p.push(self.belief.object.mass);
         p.push(self.belief.object.inertia);
@@ -211,9 +212,8 @@ impl ObjectSpace {
                 for j in 0..=l {
                     self.phi[(off + j, col + n + l)] = s;
                 }
-                // Rotor.
-                let ge = arm.links[l].gear_ratio;
-                self.phi[(off + l, col + 2 * n + l)] = ge * ge * qdd_r[off + l];
+                // Reflected rotor inertia.
+                self.phi[(off + l, col + 2 * n + l)] = qdd_r[off + l];
             }
             off += n;
             col += 3 * n;
