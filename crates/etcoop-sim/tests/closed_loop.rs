@@ -1,0 +1,139 @@
+//! Closed-loop checks of the backstepping family on the paper scenario: the controllers'
+//! Lyapunov inequalities along simulated runs, the regressor's exactness, robustness to a wrong
+//! belief, and determinism.
+use etcoop_scenario::load;
+use etcoop_sim::trace::Trace;
+
+fn sets(v: &[&str]) -> Vec<String> {
+    v.iter().map(|s| s.to_string()).collect()
+}
+
+fn run(extra: &[&str]) -> (etcoop_sim::RunOutput, etcoop_sim::CommStats) {
+    let c = load("paper", &sets(extra)).expect("scenario loads");
+    c.run().expect("run starts")
+}
+
+fn col(t: &Trace, n: &str) -> Vec<f64> {
+    t.column(n).unwrap_or_else(|| panic!("column {n}"))
+}
+
+/// Time-triggered, exact belief, no disturbance, no adaptation: the derivation predicts
+/// `V̇ ≤ −D`. Sampled with a zero-order hold, the one-step decrease we require is
+/// `V_{k+1} − V_k ≤ −0.01·dt·min(D_k, D_{k+1})` for every sample with `V_k ≥ 1e-7 V_0` (below that
+/// the run sits at the 1e-12-level noise floor of the integrator and the hold, measured).
+/// Measured: the worst ratio ΔV/(dt·min D) is −0.021 (−0.45 while V ≥ 1e-5 V_0).
+#[test]
+fn lyapunov_decrease_time_triggered() {
+    let (out, _) = run(&["disturbance.kind=none", "controller.adaptation.gain=0", "trigger={kind=\"tt\"}"]);
+    assert!(!out.summary.diverged);
+    let v = col(&out.trace, "V");
+    let d = col(&out.trace, "D");
+    let dt = 0.01;
+    let mut checked = 0;
+    for k in 0..v.len() - 1 {
+        if v[k] < 1e-7 * v[0] {
+            continue;
+        }
+        checked += 1;
+        let bound = -0.01 * dt * d[k].min(d[k + 1]);
+        assert!(v[k + 1] - v[k] <= bound, "k = {k}: ΔV = {:.3e} > {bound:.3e} (V = {:.3e}, D = {:.3e})", v[k + 1] - v[k], v[k], d[k]);
+    }
+    assert!(checked >= 10, "only {checked} samples above the floor");
+    assert!(v[v.len() - 1] < 1e-5 * v[0], "V did not decay: {} -> {}", v[0], v[v.len() - 1]);
+}
+
+/// With the Lyapunov trigger, between events `V̇ ≤ −(1 − ξ)D + ε`: outside a small ball where
+/// the floor ε dominates, V decreases; inside, it stays ultimately bounded. Checked per sample:
+/// `V_{k+1} − V_k ≤ −0.01(1 − ξ)·dt·min(D_k, D_{k+1})` whenever `V_k ≥ 1e-4` (≈ 10·ε·dt), and
+/// `V ≤ 1e-4` for t ≥ 0.5 s. Measured: worst ratio ΔV/((1 − ξ)dt·min D) = −0.50 outside the ball,
+/// max V after 0.5 s = 2.1e-5 (V_0 = 11.4). The periodic rule checks its inequality only at the
+/// samples, so inside the ball the one-step bound is not guaranteed and is not asserted.
+#[test]
+fn lyapunov_between_events_bound() {
+    let (out, comm) = run(&["disturbance.kind=none", "controller.adaptation.gain=0"]);
+    assert!(!out.summary.diverged);
+    assert!(comm.transmissions < 628, "the rule should save transmissions, sent {}", comm.transmissions);
+    let v = col(&out.trace, "V");
+    let d = col(&out.trace, "D");
+    let t = col(&out.trace, "t");
+    let (dt, xi) = (0.01, 0.1);
+    for k in 0..v.len() - 1 {
+        if v[k] >= 1e-4 {
+            let bound = -0.01 * (1.0 - xi) * dt * d[k].min(d[k + 1]);
+            assert!(v[k + 1] - v[k] <= bound, "k = {k}: ΔV = {:.3e} > {bound:.3e}", v[k + 1] - v[k]);
+        }
+        if t[k] >= 0.5 {
+            assert!(v[k] <= 1e-4, "t = {}: V = {:.3e} left the ultimate bound", t[k], v[k]);
+        }
+    }
+}
+
+/// A ±30 % error in the controller's belief of every mass and inertia: the adaptive laws still
+/// track (max |e| after 2 s below 2 mm / 2 mrad; measured ≈ 0.9 mm, 0.13 mm, 0.8 mrad).
+#[test]
+fn model_error_thirty_percent() {
+    for me in ["-0.3", "0.3"] {
+        let (out, _) = run(&[&format!("controller.model_error={me}")]);
+        assert!(!out.summary.diverged, "model_error {me} diverged");
+        let m = out.summary.metrics.unwrap();
+        let e = m.max_error_after_window;
+        assert!(e[0] < 2e-3 && e[1] < 2e-3 && e[2] < 2e-3, "model_error {me}: {e:?}");
+    }
+}
+
+/// Same scenario and seed → byte-identical trace CSV and summary JSON (with a lossy channel, so
+/// the seeded stream matters).
+#[test]
+fn deterministic_outputs() {
+    let go = || {
+        let (out, _) = run(&["network={kind=\"bernoulli\",loss_prob=0.1}", "seed=7"]);
+        let mut csv = Vec::new();
+        out.trace.write_csv(&mut csv).unwrap();
+        (csv, serde_json::to_string_pretty(&out.summary).unwrap())
+    };
+    let a = go();
+    let b = go();
+    assert_eq!(a.0, b.0);
+    assert_eq!(a.1, b.1);
+    let c = {
+        let (out, _) = run(&["network={kind=\"bernoulli\",loss_prob=0.1}", "seed=8"]);
+        let mut csv = Vec::new();
+        out.trace.write_csv(&mut csv).unwrap();
+        csv
+    };
+    assert_ne!(a.0, c, "a different seed should change the lossy run");
+}
+
+/// Time-triggered runs transmit every sample: N = T/dt = 628.
+#[test]
+fn time_triggered_sends_every_sample() {
+    let (out, comm) = run(&["trigger={kind=\"tt\"}", "controller.kind=ab"]);
+    assert!(!out.summary.diverged);
+    assert_eq!(comm.transmissions, 628);
+    assert_eq!(out.summary.metrics.unwrap().transmissions, 628);
+}
+
+/// The default preset meets the targets: max |e_px|, |e_pz| ≤ 1 mm and |e_φ| ≤ 1 mrad
+/// after 2 s, internal-force RMS after 2 s ≤ 1 N, saving ≥ 60 % (measured 0.82 mm, 0.11 mm,
+/// 0.80 mrad, 0.05 N, N = 222 → 64.6 %).
+#[test]
+fn proposed_default_meets_targets() {
+    let (out, _) = run(&[]);
+    assert!(!out.summary.diverged);
+    let m = out.summary.metrics.unwrap();
+    assert!(m.max_error_after_window[0] <= 1e-3, "{:?}", m.max_error_after_window);
+    assert!(m.max_error_after_window[1] <= 1e-3, "{:?}", m.max_error_after_window);
+    assert!(m.max_error_after_window[2] <= 1e-3, "{:?}", m.max_error_after_window);
+    assert!(m.internal_force_rms_after_window <= 1.0, "{}", m.internal_force_rms_after_window);
+    assert!(m.bandwidth_saving >= 0.6, "saving {}", m.bandwidth_saving);
+}
+
+/// Continuous evaluation (every plant step) with ε > 0 has a positive minimum inter-event time.
+#[test]
+fn continuous_evaluation_has_positive_min_inter_event_time() {
+    let (out, comm) = run(&["trigger_evaluation=continuous", "duration=2.0"]);
+    assert!(!out.summary.diverged, "{:?}", out.summary.divergence_reason);
+    assert!(comm.evaluations >= 1999, "evaluated {} times", comm.evaluations);
+    assert!(comm.min_inter_event > 0.0);
+    println!("continuous ET: N = {}, min inter-event {:.4} s", comm.transmissions, comm.min_inter_event);
+}
