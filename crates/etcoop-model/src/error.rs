@@ -15,9 +15,9 @@ pub enum ModelError {
         value: f64,
     },
     /// Inverse kinematics has no solution for the requested tool pose.
-    #[error("arm {arm}: tool pose ({x:.4}, {z:.4}, {phi:.4}) is unreachable (wrist distance {dist:.4} m, reach {reach:.4} m)")]
+    #[error("arm {}: tool pose ({x:.4}, {z:.4}, {phi:.4}) is unreachable (wrist distance {dist:.4} m, reach {reach:.4} m)", arm + 1)]
     Unreachable {
-        /// Arm index.
+        /// Arm index (0-based; messages print it 1-based).
         arm: usize,
         /// Requested tool x (m).
         x: f64,
@@ -31,7 +31,7 @@ pub enum ModelError {
         reach: f64,
     },
     /// The configuration is (numerically) singular.
-    #[error("arm {arm}: singular configuration (smallest singular value of J = {sigma_min:.3e}, limit {limit:.1e})")]
+    #[error("arm {}: singular configuration (smallest singular value of J = {sigma_min:.3e}, limit {limit:.1e})", arm + 1)]
     Singular {
         /// Arm index.
         arm: usize,

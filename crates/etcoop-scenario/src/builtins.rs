@@ -5,11 +5,60 @@ use crate::error::ScenarioError;
 
 /// (name, one-line description, TOML text).
 pub const BUILTINS: &[(&str, &str, &str)] = &[
-    ("paper", "the paper's two-arm lemniscate study (default controller)", include_str!("../../../scenarios/paper.toml")),
+    (
+        "paper",
+        "the paper's two-arm lemniscate study (default controller)",
+        include_str!("../../../scenarios/paper.toml"),
+    ),
     (
         "paper-passive",
         "the paper's system with zero torque (the chain falls and swings)",
         include_str!("../../../scenarios/paper-passive.toml"),
+    ),
+    (
+        "paper-tt-ab",
+        "Case 1: TT-AB, time-triggered adaptive backstepping",
+        include_str!("../../../scenarios/paper-tt-ab.toml"),
+    ),
+    (
+        "paper-tt-auab",
+        "Case 1: TT-AUAB, time-triggered state-augmented adaptive backstepping",
+        include_str!("../../../scenarios/paper-tt-auab.toml"),
+    ),
+    (
+        "paper-et-ab",
+        "Case 2: ET-AB, AB with the proposed Lyapunov rule",
+        include_str!("../../../scenarios/paper-et-ab.toml"),
+    ),
+    (
+        "paper-et-auab",
+        "Case 2: ET-AUAB, AUAB with the proposed Lyapunov rule",
+        include_str!("../../../scenarios/paper-et-auab.toml"),
+    ),
+    (
+        "paper-drop40",
+        "Case 2: the proposed law with Bernoulli packet drop 0.4",
+        include_str!("../../../scenarios/paper-drop40.toml"),
+    ),
+    (
+        "paper-et-smc",
+        "Case 3: ET-SMC with its state-error rule (paper gains)",
+        include_str!("../../../scenarios/paper-et-smc.toml"),
+    ),
+    (
+        "paper-et-ac",
+        "Case 3: ET-AC with Xing's switching threshold",
+        include_str!("../../../scenarios/paper-et-ac.toml"),
+    ),
+    (
+        "paper-gains",
+        "the proposed law with the paper's literal gains (diverges on this plant)",
+        include_str!("../../../scenarios/paper-gains.toml"),
+    ),
+    (
+        "paper-wlan",
+        "the paper scenario over TrueTime's 802.11b WLAN with an interference node (BWshare 0.2)",
+        include_str!("../../../scenarios/paper-wlan.toml"),
     ),
 ];
 

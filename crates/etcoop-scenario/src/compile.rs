@@ -1,17 +1,17 @@
 //! Spec → runnable scenario. All validation happens here, once (style.md §2).
 use crate::error::ScenarioError;
 use crate::spec::{ControllerSpec, Evaluation, ScenarioSpec, TriggerSpec};
-use etcoop_sim::controllers::backstepping::{Backstepping, BacksteppingParams, Variant};
-use etcoop_sim::triggers::{
-    dynamic::Dynamic, fixed::Fixed, lyapunov::Lyapunov, relative::Relative, state_error::StateError, switching::Switching,
-    time_triggered::TimeTriggered, TriggerRule,
-};
 use etcoop_model::{ArmModel, Grasp, Link, ModelError, ObjectModel, SystemModel};
+use etcoop_sim::controllers::backstepping::{Backstepping, BacksteppingParams, Variant};
 use etcoop_sim::controllers::gravity_compensation::GravityCompensation;
 use etcoop_sim::controllers::passive::Passive;
 use etcoop_sim::controllers::Controller;
 use etcoop_sim::disturbance::Disturbance;
 use etcoop_sim::plant::{DivergenceLimits, Plant};
+use etcoop_sim::triggers::{
+    dynamic::Dynamic, fixed::Fixed, lyapunov::Lyapunov, relative::Relative,
+    state_error::StateError, switching::Switching, time_triggered::TimeTriggered, TriggerRule,
+};
 use etcoop_sim::RunConfig;
 
 /// A validated scenario, ready to run.
@@ -28,7 +28,11 @@ pub struct Compiled {
 }
 
 fn field(field: impl Into<String>, message: impl Into<String>) -> ScenarioError {
-    ScenarioError::Field { origin: String::new(), field: field.into(), message: message.into() }
+    ScenarioError::Field {
+        origin: String::new(),
+        field: field.into(),
+        message: message.into(),
+    }
 }
 
 fn positive(name: &str, v: f64) -> Result<(), ScenarioError> {
@@ -42,7 +46,10 @@ fn positive(name: &str, v: f64) -> Result<(), ScenarioError> {
 fn finite(name: &str, vs: &[f64]) -> Result<(), ScenarioError> {
     for (i, v) in vs.iter().enumerate() {
         if !v.is_finite() {
-            return Err(field(format!("{name}[{i}]"), format!("must be finite, got {v}")));
+            return Err(field(
+                format!("{name}[{i}]"),
+                format!("must be finite, got {v}"),
+            ));
         }
     }
     Ok(())
@@ -50,9 +57,19 @@ fn finite(name: &str, vs: &[f64]) -> Result<(), ScenarioError> {
 
 fn model_error(e: ModelError) -> ScenarioError {
     match e {
-        ModelError::InvalidParameter { field: f, reason, value } => field(f, format!("{reason}, got {value}")),
-        ModelError::Unreachable { arm, .. } => field(format!("object.initial_pose (arm {})", arm + 1), e.to_string()),
-        ModelError::Singular { arm, .. } => field(format!("object.initial_pose (arm {})", arm + 1), e.to_string()),
+        ModelError::InvalidParameter {
+            field: f,
+            reason,
+            value,
+        } => field(f, format!("{reason}, got {value}")),
+        ModelError::Unreachable { arm, .. } => field(
+            format!("object.initial_pose (arm {})", arm + 1),
+            e.to_string(),
+        ),
+        ModelError::Singular { arm, .. } => field(
+            format!("object.initial_pose (arm {})", arm + 1),
+            e.to_string(),
+        ),
         other => field("(model)", other.to_string()),
     }
 }
@@ -63,10 +80,19 @@ pub fn compile(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
     positive("sample_time", spec.sample_time)?;
     positive("plant_step", spec.plant_step)?;
     if spec.plant_step > spec.sample_time {
-        return Err(field("plant_step", format!("must not exceed sample_time ({}), got {}", spec.sample_time, spec.plant_step)));
+        return Err(field(
+            "plant_step",
+            format!(
+                "must not exceed sample_time ({}), got {}",
+                spec.sample_time, spec.plant_step
+            ),
+        ));
     }
     if spec.duration / spec.sample_time > 1e7 {
-        return Err(field("duration", "more than 1e7 samples: shorten the run or increase sample_time"));
+        return Err(field(
+            "duration",
+            "more than 1e7 samples: shorten the run or increase sample_time",
+        ));
     }
     finite("object.initial_pose", &spec.object.initial_pose)?;
     finite("object.initial_velocity", &spec.object.initial_velocity)?;
@@ -78,7 +104,11 @@ pub fn compile(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
         .iter()
         .enumerate()
         .map(|(i, a)| ArmModel {
-            name: if a.name.is_empty() { format!("arm{}", i + 1) } else { a.name.clone() },
+            name: if a.name.is_empty() {
+                format!("arm{}", i + 1)
+            } else {
+                a.name.clone()
+            },
             base: a.base,
             base_angle: a.base_angle,
             links: a
@@ -95,12 +125,21 @@ pub fn compile(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
                     friction: l.friction,
                 })
                 .collect(),
-            tool_offset: a.tool_offset.unwrap_or([a.links.last().map(|l| l.length).unwrap_or(0.0), 0.0]),
+            tool_offset: a
+                .tool_offset
+                .unwrap_or([a.links.last().map(|l| l.length).unwrap_or(0.0), 0.0]),
             tool_angle: a.tool_angle,
             elbow: a.elbow,
         })
         .collect();
-    let grasps = spec.arms.iter().map(|a| Grasp { point: a.grasp.point, angle: a.grasp.angle }).collect();
+    let grasps = spec
+        .arms
+        .iter()
+        .map(|a| Grasp {
+            point: a.grasp.point,
+            angle: a.grasp.angle,
+        })
+        .collect();
     let model = SystemModel {
         arms,
         object: ObjectModel {
@@ -117,16 +156,27 @@ pub fn compile(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
     model.validate().map_err(model_error)?;
     for (i, a) in model.arms.iter().enumerate() {
         if a.dof() != 3 {
-            return Err(field(format!("arms[{i}].links"), format!("planar arms need 3 links for closed-form IK, got {}", a.dof())));
+            return Err(field(
+                format!("arms[{i}].links"),
+                format!(
+                    "planar arms need 3 links for closed-form IK, got {}",
+                    a.dof()
+                ),
+            ));
         }
     }
     if let Disturbance::Paper { scale } = spec.disturbance {
         if !scale.is_finite() {
-            return Err(field("disturbance.scale", format!("must be finite, got {scale}")));
+            return Err(field(
+                "disturbance.scale",
+                format!("must be finite, got {scale}"),
+            ));
         }
     }
     // Start configuration: reachable and non-singular.
-    model.grasp_configuration(spec.object.initial_pose).map_err(model_error)?;
+    model
+        .grasp_configuration(spec.object.initial_pose)
+        .map_err(model_error)?;
     let p = &spec.plant;
     let limits = DivergenceLimits {
         max_constraint_error: p.max_constraint_error,
@@ -144,7 +194,9 @@ pub fn compile(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
     }
     check_controller(&spec.controller)?;
     check_trigger(&spec.trigger)?;
-    spec.network.build(spec.seed).map_err(|m| field("network", m))?;
+    spec.network
+        .build(spec.seed)
+        .map_err(|m| field("network", m))?;
     let run = RunConfig {
         scenario: spec.name.clone(),
         duration: spec.duration,
@@ -154,30 +206,129 @@ pub fn compile(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
         v0: spec.object.initial_velocity,
         reference: spec.reference.clone(),
         continuous: spec.trigger_evaluation == Evaluation::Continuous,
+        trigger_reference: spec.trigger_reference,
     };
-    Ok(Compiled { spec, model, run, limits })
+    Ok(Compiled {
+        spec,
+        model,
+        run,
+        limits,
+    })
 }
 
 fn check_backstepping(p: &BacksteppingParams) -> Result<(), ScenarioError> {
     let f = |n: &str| format!("controller.{n}");
     for (i, v) in p.c1.iter().enumerate() {
         if !v.is_finite() || *v < 0.0 {
-            return Err(field(f(&format!("c1[{i}]")), format!("must be non-negative and finite, got {v}")));
+            return Err(field(
+                f(&format!("c1[{i}]")),
+                format!("must be non-negative and finite, got {v}"),
+            ));
         }
     }
     for (i, v) in p.c2.iter().enumerate() {
         if !v.is_finite() || *v <= 0.0 {
-            return Err(field(f(&format!("c2[{i}]")), format!("must be positive and finite, got {v}")));
+            return Err(field(
+                f(&format!("c2[{i}]")),
+                format!("must be positive and finite, got {v}"),
+            ));
         }
     }
-    for (n, v) in [("c3", p.c3), ("kappa", p.kappa), ("adaptation.gain", p.adaptation.gain), ("adaptation.bound", p.adaptation.bound), ("force.kfp", p.force.kfp), ("force.kfi", p.force.kfi), ("phi_norm_scale", p.phi_norm_scale)] {
+    for (n, v) in [
+        ("c3", p.c3),
+        ("kappa", p.kappa),
+        ("adaptation.gain", p.adaptation.gain),
+        ("adaptation.bound", p.adaptation.bound),
+        ("force.kfp", p.force.kfp),
+        ("force.kfi", p.force.kfi),
+        ("phi_norm_scale", p.phi_norm_scale),
+    ] {
         if !v.is_finite() || v < 0.0 {
-            return Err(field(f(n), format!("must be non-negative and finite, got {v}")));
+            return Err(field(
+                f(n),
+                format!("must be non-negative and finite, got {v}"),
+            ));
         }
     }
     positive("controller.delta", p.delta)?;
     if !p.model_error.is_finite() || p.model_error <= -1.0 {
-        return Err(field(f("model_error"), format!("must be finite and > -1, got {}", p.model_error)));
+        return Err(field(
+            f("model_error"),
+            format!("must be finite and > -1, got {}", p.model_error),
+        ));
+    }
+    Ok(())
+}
+
+fn check_smc(p: &etcoop_sim::controllers::sliding_mode::SmcParams) -> Result<(), ScenarioError> {
+    let f = |n: &str| format!("controller.{n}");
+    for (n, vs) in [("c", p.c), ("k", p.k)] {
+        for (i, v) in vs.iter().enumerate() {
+            if !v.is_finite() || *v < 0.0 {
+                return Err(field(
+                    f(&format!("{n}[{i}]")),
+                    format!("must be non-negative and finite, got {v}"),
+                ));
+            }
+        }
+    }
+    for (n, v) in [
+        ("beta", p.beta),
+        ("force.kfp", p.force.kfp),
+        ("force.kfi", p.force.kfi),
+    ] {
+        if !v.is_finite() || v < 0.0 {
+            return Err(field(
+                f(n),
+                format!("must be non-negative and finite, got {v}"),
+            ));
+        }
+    }
+    if !p.model_error.is_finite() || p.model_error <= -1.0 {
+        return Err(field(
+            f("model_error"),
+            format!("must be finite and > -1, got {}", p.model_error),
+        ));
+    }
+    Ok(())
+}
+
+fn check_ac(p: &etcoop_sim::controllers::adaptive::AdaptiveParams) -> Result<(), ScenarioError> {
+    let f = |n: &str| format!("controller.{n}");
+    for (i, v) in p.lambda.iter().enumerate() {
+        if !v.is_finite() || *v < 0.0 {
+            return Err(field(
+                f(&format!("lambda[{i}]")),
+                format!("must be non-negative and finite, got {v}"),
+            ));
+        }
+    }
+    for (i, v) in p.k.iter().enumerate() {
+        if !v.is_finite() || *v <= 0.0 {
+            return Err(field(
+                f(&format!("k[{i}]")),
+                format!("must be positive and finite, got {v}"),
+            ));
+        }
+    }
+    for (n, v) in [
+        ("gamma", p.gamma),
+        ("bound", p.bound),
+        ("force.kfp", p.force.kfp),
+        ("force.kfi", p.force.kfi),
+    ] {
+        if !v.is_finite() || v < 0.0 {
+            return Err(field(
+                f(n),
+                format!("must be non-negative and finite, got {v}"),
+            ));
+        }
+    }
+    if !p.model_error.is_finite() || p.model_error <= -1.0 {
+        return Err(field(
+            f("model_error"),
+            format!("must be finite and > -1, got {}", p.model_error),
+        ));
     }
     Ok(())
 }
@@ -187,14 +338,20 @@ fn check_trigger(t: &TriggerSpec) -> Result<(), ScenarioError> {
         if v.is_finite() && v >= 0.0 {
             Ok(())
         } else {
-            Err(field(format!("trigger.{n}"), format!("must be non-negative and finite, got {v}")))
+            Err(field(
+                format!("trigger.{n}"),
+                format!("must be non-negative and finite, got {v}"),
+            ))
         }
     };
     let unit = |n: &str, v: f64| {
         if v > 0.0 && v < 1.0 {
             Ok(())
         } else {
-            Err(field(format!("trigger.{n}"), format!("must lie in (0, 1), got {v}")))
+            Err(field(
+                format!("trigger.{n}"),
+                format!("must lie in (0, 1), got {v}"),
+            ))
         }
     };
     match t {
@@ -216,13 +373,22 @@ fn check_trigger(t: &TriggerSpec) -> Result<(), ScenarioError> {
             unit("delta", *delta)?;
             positive("trigger.m1", *m1)
         }
-        TriggerSpec::Switching { delta, m1, m2, level } => {
+        TriggerSpec::Switching {
+            delta,
+            m1,
+            m2,
+            level,
+        } => {
             unit("delta", *delta)?;
             positive("trigger.m1", *m1)?;
             positive("trigger.m2", *m2)?;
             positive("trigger.level", *level)
         }
-        TriggerSpec::StateError { rho, beta, lipschitz } => {
+        TriggerSpec::StateError {
+            rho,
+            beta,
+            lipschitz,
+        } => {
             unit("rho", *rho)?;
             positive("trigger.beta", *beta)?;
             positive("trigger.lipschitz", *lipschitz)
@@ -233,10 +399,17 @@ fn check_trigger(t: &TriggerSpec) -> Result<(), ScenarioError> {
 fn check_controller(c: &ControllerSpec) -> Result<(), ScenarioError> {
     match c {
         ControllerSpec::None => Ok(()),
-        ControllerSpec::Ab(p) | ControllerSpec::Auab(p) | ControllerSpec::Proposed(p) => check_backstepping(p),
+        ControllerSpec::Ab(p) | ControllerSpec::Auab(p) | ControllerSpec::Proposed(p) => {
+            check_backstepping(p)
+        }
+        ControllerSpec::EtSmc(p) => check_smc(p),
+        ControllerSpec::EtAc(p) => check_ac(p),
         ControllerSpec::GravityCompensation { model_error } => {
             if !model_error.is_finite() || *model_error <= -1.0 {
-                return Err(field("controller.model_error", format!("must be finite and > -1, got {model_error}")));
+                return Err(field(
+                    "controller.model_error",
+                    format!("must be finite and > -1, got {model_error}"),
+                ));
             }
             Ok(())
         }
@@ -263,7 +436,11 @@ pub fn belief(model: &SystemModel, model_error: f64) -> SystemModel {
 impl Compiled {
     /// A fresh plant for this scenario.
     pub fn plant(&self) -> Plant {
-        Plant::new(self.model.clone(), self.spec.disturbance.clone(), self.limits.clone())
+        Plant::new(
+            self.model.clone(),
+            self.spec.disturbance.clone(),
+            self.limits.clone(),
+        )
     }
 
     /// A fresh controller for this scenario.
@@ -273,10 +450,32 @@ impl Compiled {
             ControllerSpec::GravityCompensation { model_error } => {
                 Box::new(GravityCompensation::new(belief(&self.model, *model_error)))
             }
-            ControllerSpec::Ab(p) => Box::new(Backstepping::new(Variant::Ab, p.clone(), belief(&self.model, p.model_error))),
-            ControllerSpec::Auab(p) => Box::new(Backstepping::new(Variant::Auab, p.clone(), belief(&self.model, p.model_error))),
-            ControllerSpec::Proposed(p) => {
-                Box::new(Backstepping::new(Variant::Proposed, p.clone(), belief(&self.model, p.model_error)))
+            ControllerSpec::Ab(p) => Box::new(Backstepping::new(
+                Variant::Ab,
+                p.clone(),
+                belief(&self.model, p.model_error),
+            )),
+            ControllerSpec::Auab(p) => Box::new(Backstepping::new(
+                Variant::Auab,
+                p.clone(),
+                belief(&self.model, p.model_error),
+            )),
+            ControllerSpec::Proposed(p) => Box::new(Backstepping::new(
+                Variant::Proposed,
+                p.clone(),
+                belief(&self.model, p.model_error),
+            )),
+            ControllerSpec::EtSmc(p) => {
+                Box::new(etcoop_sim::controllers::sliding_mode::SlidingMode::new(
+                    p.clone(),
+                    belief(&self.model, p.model_error),
+                ))
+            }
+            ControllerSpec::EtAc(p) => {
+                Box::new(etcoop_sim::controllers::adaptive::AdaptiveCtrl::new(
+                    p.clone(),
+                    belief(&self.model, p.model_error),
+                ))
             }
         }
     }
@@ -288,11 +487,26 @@ impl Compiled {
             TriggerSpec::Lyapunov(p) => Box::new(Lyapunov::new(p.clone())),
             TriggerSpec::Dynamic(p) => Box::new(Dynamic::new(p.clone())),
             TriggerSpec::Fixed { m } => Box::new(Fixed { m: *m }),
-            TriggerSpec::Relative { delta, m1 } => Box::new(Relative { delta: *delta, m1: *m1 }),
-            TriggerSpec::Switching { delta, m1, m2, level } => {
-                Box::new(Switching { delta: *delta, m1: *m1, m2: *m2, level: *level })
-            }
-            TriggerSpec::StateError { rho, beta, lipschitz } => Box::new(StateError {
+            TriggerSpec::Relative { delta, m1 } => Box::new(Relative {
+                delta: *delta,
+                m1: *m1,
+            }),
+            TriggerSpec::Switching {
+                delta,
+                m1,
+                m2,
+                level,
+            } => Box::new(Switching {
+                delta: *delta,
+                m1: *m1,
+                m2: *m2,
+                level: *level,
+            }),
+            TriggerSpec::StateError {
+                rho,
+                beta,
+                lipschitz,
+            } => Box::new(StateError {
                 sigma: vec![rho * beta / lipschitz; self.model.n_arms()],
                 dofs: self.model.arms.iter().map(|a| a.dof()).collect(),
             }),
@@ -301,13 +515,18 @@ impl Compiled {
 
     /// A fresh controller→actuator channel for this scenario (seeded from the scenario seed).
     pub fn channel(&self) -> Box<dyn etcoop_net::Channel> {
-        self.spec.network.build(self.spec.seed).expect("validated in compile")
+        self.spec
+            .network
+            .build(self.spec.seed)
+            .expect("validated in compile")
     }
 
     /// Run the scenario once: plant, controller, trigger and channel wired together; the
     /// summary carries the communication counters, the channel statistics and the metrics
     /// (transient window 2 s, or half the run if shorter).
-    pub fn run(&self) -> Result<(etcoop_sim::RunOutput, etcoop_sim::CommStats), etcoop_sim::SimError> {
+    pub fn run(
+        &self,
+    ) -> Result<(etcoop_sim::RunOutput, etcoop_sim::CommStats), etcoop_sim::SimError> {
         let mut plant = self.plant();
         let mut ctrl = self.controller();
         let mut trig = self.trigger();
@@ -315,7 +534,11 @@ impl Compiled {
         let (mut out, comm) = etcoop_sim::run(
             &self.run,
             &mut plant,
-            etcoop_sim::Blocks { controller: ctrl.as_mut(), trigger: trig.as_mut(), channel: chan.as_mut() },
+            etcoop_sim::Blocks {
+                controller: ctrl.as_mut(),
+                trigger: trig.as_mut(),
+                channel: chan.as_mut(),
+            },
         )?;
         let stats = chan.stats();
         out.summary.communication = Some(etcoop_sim::summary::Communication {
@@ -331,13 +554,24 @@ impl Compiled {
         });
         let mut net = serde_json::to_value(stats).unwrap_or(serde_json::Value::Null);
         if let serde_json::Value::Object(o) = &mut net {
-            o.insert("delay".into(), serde_json::to_value(stats.delay_summary()).unwrap_or_default());
-            o.insert("utilisation".into(), serde_json::json!(stats.utilisation(self.run.duration)));
+            o.insert(
+                "delay".into(),
+                serde_json::to_value(stats.delay_summary()).unwrap_or_default(),
+            );
+            o.insert(
+                "utilisation".into(),
+                serde_json::json!(stats.utilisation(self.run.duration)),
+            );
         }
         out.summary.network = Some(net);
         let window = 2.0f64.min(self.run.duration / 2.0);
-        out.summary.metrics =
-            Some(etcoop_sim::metrics::compute(&out.trace, self.run.sample_time, window, comm.payload_bits, 20));
+        out.summary.metrics = Some(etcoop_sim::metrics::compute(
+            &out.trace,
+            self.run.sample_time,
+            window,
+            comm.payload_bits,
+            20,
+        ));
         Ok((out, comm))
     }
 }

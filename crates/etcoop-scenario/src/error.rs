@@ -5,7 +5,9 @@ use thiserror::Error;
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum ScenarioError {
     /// Neither a built-in name nor a readable file.
-    #[error("scenario `{0}`: not a built-in (see `etcoop scenarios`) and not a readable file: {1}")]
+    #[error(
+        "scenario `{0}`: not a built-in (see `etcoop scenarios`) and not a readable file: {1}"
+    )]
     NotFound(String, String),
     /// TOML syntax error.
     #[error("{origin}{}: {message}", line.map(|l| format!(":{l}")).unwrap_or_default())]

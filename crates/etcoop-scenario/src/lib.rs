@@ -25,12 +25,22 @@ pub fn load(name_or_path: &str, sets: &[String]) -> Result<Compiled, ScenarioErr
         line: e.span().map(|s| text[..s.start].lines().count().max(1)),
     })?;
     for s in sets {
-        overrides::apply(&mut value, s).map_err(|m| ScenarioError::Override { set: s.clone(), message: m })?;
+        overrides::apply(&mut value, s).map_err(|m| ScenarioError::Override {
+            set: s.clone(),
+            message: m,
+        })?;
     }
-    let spec = spec::from_value(value)
-        .map_err(|(field, message)| ScenarioError::Field { origin: origin.clone(), field, message: one_line(&message) })?;
+    let spec = spec::from_value(value).map_err(|(field, message)| ScenarioError::Field {
+        origin: origin.clone(),
+        field,
+        message: one_line(&message),
+    })?;
     compile(spec).map_err(|e| match e {
-        ScenarioError::Field { field, message, .. } => ScenarioError::Field { origin, field, message },
+        ScenarioError::Field { field, message, .. } => ScenarioError::Field {
+            origin,
+            field,
+            message,
+        },
         other => other,
     })
 }
@@ -38,7 +48,11 @@ pub fn load(name_or_path: &str, sets: &[String]) -> Result<Compiled, ScenarioErr
 /// Collapse a parser's multi-line message into one line: drop the `in `path`` context lines
 /// serde/toml append (the field path is reported separately) and join the rest with `: `.
 fn one_line(message: &str) -> String {
-    let parts: Vec<&str> =
-        message.lines().map(str::trim).filter(|l| !l.is_empty() && !(l.starts_with("in `") && l.ends_with('`'))).collect();
+    let is_context = |l: &str| l.starts_with("in `") && l.ends_with('`');
+    let parts: Vec<&str> = message
+        .lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty() && !is_context(l))
+        .collect();
     parts.join(": ")
 }

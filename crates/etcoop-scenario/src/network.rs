@@ -1,5 +1,23 @@
-//! The `[network]` section: which channel carries the controller→actuator frames.
-use etcoop_net::{BernoulliChannel, BernoulliParams, Channel, IdealChannel};
+//! The `[network]` section: which channel carries the controller→actuator frames
+//! (controller = node 0, actuator = node 1; theory.md §10). Format: docs/network.md.
+//!
+//! ```toml
+//! [network]
+//! kind = "wlan"              # ideal | delay | bernoulli | gilbert-elliott | wlan
+//! loss_prob = 0.0            # any WlanParams field (TrueTime defaults when omitted)
+//! controller_pos = [0.0, 0.0]
+//! actuator_pos = [5.0, 0.0]
+//!
+//! [[network.interferers]]    # TrueTime interference node (node 2, 3, … in list order)
+//! position = [2.5, 2.0]
+//! bw_share = 0.2             # probability of one frame per period
+//! period = 1e-3              # s
+//! bits = 80                  # payload per frame
+//! ```
+use etcoop_net::{
+    BernoulliChannel, BernoulliParams, Channel, DelayChannel, DelayParams, GilbertElliottChannel,
+    GilbertElliottParams, IdealChannel, InterfererParams, NetError, NodePos, Wlan, WlanParams,
+};
 use serde::Deserialize;
 
 /// Channel models.
@@ -9,16 +27,238 @@ pub enum NetworkSpec {
     /// Zero delay, no loss.
     #[default]
     Ideal,
+    /// Constant delay plus optional jitter, lossless.
+    Delay(DelayParams),
     /// Independent loss with probability `loss_prob`, constant `delay`.
     Bernoulli(BernoulliParams),
+    /// Two-state burst loss.
+    GilbertElliott(GilbertElliottParams),
+    /// TrueTime's 802.11b CSMA/CA medium with optional interference nodes.
+    Wlan(WlanSpec),
+}
+
+/// The `wlan` kind: [`WlanParams`] (flattened, TrueTime defaults) plus node positions and
+/// interference nodes.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(try_from = "toml::Table")]
+pub struct WlanSpec {
+    /// MAC/PHY parameters.
+    pub params: WlanParams,
+    /// Position of the controller (node 0), m. Default (0, 0).
+    pub controller_pos: [f64; 2],
+    /// Position of the actuator (node 1), m. Default (5, 0).
+    pub actuator_pos: [f64; 2],
+    /// Interference nodes (nodes 2, 3, … in list order).
+    pub interferers: Vec<InterfererSpec>,
+}
+
+impl Default for WlanSpec {
+    fn default() -> Self {
+        Self {
+            params: WlanParams::default(),
+            controller_pos: [0.0, 0.0],
+            actuator_pos: [5.0, 0.0],
+            interferers: Vec::new(),
+        }
+    }
+}
+
+/// One `[[network.interferers]]` entry (TrueTime's interference block).
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct InterfererSpec {
+    /// Position, m (required).
+    pub position: [f64; 2],
+    /// Period of the send decisions, s. Default 1e-3.
+    #[serde(default = "default_period")]
+    pub period: f64,
+    /// Probability of one frame per period. Default 0.
+    #[serde(default)]
+    pub bw_share: f64,
+    /// Payload of each interference frame, bit. Default 80.
+    #[serde(default = "default_bits")]
+    pub bits: u32,
+    /// Time of the first send decision, s. Default 0.
+    #[serde(default)]
+    pub offset: f64,
+    /// Destination: `"broadcast"` (default, never retried), `"controller"` or `"actuator"`.
+    #[serde(default)]
+    pub dst: InterfererDst,
+}
+
+/// Destination of the interference frames.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum InterfererDst {
+    /// Broadcast (not acknowledged, not retried).
+    #[default]
+    Broadcast,
+    /// Unicast to the controller node (acknowledged, retried).
+    Controller,
+    /// Unicast to the actuator node.
+    Actuator,
+}
+
+fn default_period() -> f64 {
+    1e-3
+}
+fn default_bits() -> u32 {
+    80
+}
+
+fn take<T: for<'de> Deserialize<'de>>(t: &mut toml::Table, key: &str) -> Result<Option<T>, String> {
+    match t.remove(key) {
+        None => Ok(None),
+        Some(v) => v
+            .try_into()
+            .map(Some)
+            .map_err(|e: toml::de::Error| format!("{key}: {}", e.message().trim())),
+    }
+}
+
+impl TryFrom<toml::Table> for WlanSpec {
+    type Error = String;
+    fn try_from(mut t: toml::Table) -> Result<Self, String> {
+        let d = WlanSpec::default();
+        let controller_pos = take(&mut t, "controller_pos")?.unwrap_or(d.controller_pos);
+        let actuator_pos = take(&mut t, "actuator_pos")?.unwrap_or(d.actuator_pos);
+        let interferers = match t.remove("interferers") {
+            None => Vec::new(),
+            Some(toml::Value::Array(a)) => a
+                .into_iter()
+                .enumerate()
+                .map(|(i, v)| {
+                    v.try_into().map_err(|e: toml::de::Error| {
+                        format!("interferers[{i}]: {}", e.message().trim())
+                    })
+                })
+                .collect::<Result<Vec<InterfererSpec>, String>>()?,
+            Some(other) => {
+                return Err(format!(
+                    "interferers: expected an array of tables, got {}",
+                    other.type_str()
+                ))
+            }
+        };
+        let params: WlanParams = toml::Value::Table(t)
+            .try_into()
+            .map_err(|e: toml::de::Error| e.message().trim().to_string())?;
+        Ok(WlanSpec {
+            params,
+            controller_pos,
+            actuator_pos,
+            interferers,
+        })
+    }
+}
+
+fn net_error(e: NetError) -> String {
+    // The models name fields `wlan.x`, `bernoulli.x`, …: report them under `network.`.
+    let s = e.to_string();
+    for p in ["wlan.", "delay.", "bernoulli.", "gilbert_elliott."] {
+        if let Some(rest) = s.strip_prefix(p) {
+            return format!("network.{rest}");
+        }
+    }
+    format!("network: {s}")
+}
+
+fn check_pos(name: &str, p: [f64; 2]) -> Result<(), (String, String)> {
+    if p.iter().all(|v| v.is_finite()) {
+        Ok(())
+    } else {
+        Err((
+            format!("network.{name}"),
+            format!("must be finite, got [{}, {}]", p[0], p[1]),
+        ))
+    }
+}
+
+impl WlanSpec {
+    /// Check positions and interferers; `(field path, message)` on error.
+    pub fn validate(&self) -> Result<(), (String, String)> {
+        check_pos("controller_pos", self.controller_pos)?;
+        check_pos("actuator_pos", self.actuator_pos)?;
+        for (i, s) in self.interferers.iter().enumerate() {
+            let f = |n: &str| format!("network.interferers[{i}].{n}");
+            check_pos(&format!("interferers[{i}].position"), s.position)?;
+            if !(0.0..=1.0).contains(&s.bw_share) {
+                return Err((
+                    f("bw_share"),
+                    format!("must be a probability in [0, 1], got {}", s.bw_share),
+                ));
+            }
+            if !(s.period.is_finite() && s.period > 0.0) {
+                return Err((
+                    f("period"),
+                    format!("must be positive and finite, got {}", s.period),
+                ));
+            }
+            if !(s.offset.is_finite() && s.offset >= 0.0) {
+                return Err((
+                    f("offset"),
+                    format!("must be non-negative and finite, got {}", s.offset),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The 802.11b model: node 0 controller, node 1 actuator, node `2 + m` interferer `m`.
+    pub fn build(&self, seed: u64) -> Result<Wlan, String> {
+        self.validate().map_err(|(f, m)| format!("{f}: {m}"))?;
+        let mut nodes = vec![NodePos::new(self.controller_pos[0], self.controller_pos[1])];
+        nodes.push(NodePos::new(self.actuator_pos[0], self.actuator_pos[1]));
+        nodes.extend(
+            self.interferers
+                .iter()
+                .map(|s| NodePos::new(s.position[0], s.position[1])),
+        );
+        let mut w = Wlan::new(self.params, nodes, seed).map_err(net_error)?;
+        for (m, s) in self.interferers.iter().enumerate() {
+            w.add_interferer(InterfererParams {
+                node: 2 + m,
+                period: s.period,
+                bw_share: s.bw_share,
+                bits: s.bits,
+                dst: match s.dst {
+                    InterfererDst::Broadcast => None,
+                    InterfererDst::Controller => Some(0),
+                    InterfererDst::Actuator => Some(1),
+                },
+                offset: s.offset,
+            })
+            .map_err(net_error)?;
+        }
+        Ok(w)
+    }
 }
 
 impl NetworkSpec {
-    /// Build the channel with the run's seed.
+    /// Validate every parameter; `(field path, message)` on error, e.g.
+    /// `("network.interferers[0].bw_share", "must be a probability in [0, 1], got 1.5")`.
+    pub fn validate(&self) -> Result<(), (String, String)> {
+        match self.build(0) {
+            Ok(_) => Ok(()),
+            Err(s) => Err(match s.split_once(": ") {
+                Some((f, m)) if f.starts_with("network") => (f.to_string(), m.to_string()),
+                _ => ("network".to_string(), s),
+            }),
+        }
+    }
+
+    /// Build the channel with the run's seed. Errors name the field (`network.loss_prob: …`).
     pub fn build(&self, seed: u64) -> Result<Box<dyn Channel>, String> {
         Ok(match self {
             NetworkSpec::Ideal => Box::new(IdealChannel::new()),
-            NetworkSpec::Bernoulli(p) => Box::new(BernoulliChannel::new(p.clone(), seed).map_err(|e| e.to_string())?),
+            NetworkSpec::Delay(p) => Box::new(DelayChannel::new(*p, seed).map_err(net_error)?),
+            NetworkSpec::Bernoulli(p) => {
+                Box::new(BernoulliChannel::new(*p, seed).map_err(net_error)?)
+            }
+            NetworkSpec::GilbertElliott(p) => {
+                Box::new(GilbertElliottChannel::new(*p, seed).map_err(net_error)?)
+            }
+            NetworkSpec::Wlan(w) => Box::new(w.build(seed)?),
         })
     }
 }

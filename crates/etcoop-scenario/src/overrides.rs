@@ -24,19 +24,29 @@ pub fn apply(root: &mut Value, set: &str) -> Result<(), String> {
                     t.insert(p.to_string(), value);
                     return Ok(());
                 }
-                t.entry(p.to_string()).or_insert_with(|| Value::Table(Default::default()))
+                t.entry(p.to_string())
+                    .or_insert_with(|| Value::Table(Default::default()))
             }
             Value::Array(a) => {
-                let idx: usize = p.parse().map_err(|_| format!("`{path}`: `{p}` is not an array index"))?;
+                let idx: usize = p
+                    .parse()
+                    .map_err(|_| format!("`{path}`: `{p}` is not an array index"))?;
                 let len = a.len();
-                let slot = a.get_mut(idx).ok_or(format!("`{path}`: index {idx} out of range (array has {len} entries)"))?;
+                let slot = a.get_mut(idx).ok_or(format!(
+                    "`{path}`: index {idx} out of range (array has {len} entries)"
+                ))?;
                 if last {
                     *slot = value;
                     return Ok(());
                 }
                 slot
             }
-            _ => return Err(format!("`{}` is not a table or array", parts[..i].join("."))),
+            _ => {
+                return Err(format!(
+                    "`{}` is not a table or array",
+                    parts[..i].join(".")
+                ))
+            }
         };
     }
     Ok(())

@@ -50,6 +50,10 @@ pub struct ScenarioSpec {
     /// (`periodic`, the default).
     #[serde(default)]
     pub trigger_evaluation: Evaluation,
+    /// What the trigger's error `e_m = τ_a − τ̄` compares against: `applied` (default; the
+    /// actuator's held command, reported with the sensor data) or `sent`.
+    #[serde(default)]
+    pub trigger_reference: etcoop_sim::closed_loop::TriggerReference,
     /// The controller→actuator channel (default: ideal).
     #[serde(default)]
     pub network: crate::network::NetworkSpec,
@@ -274,6 +278,10 @@ pub enum ControllerSpec {
     Auab(etcoop_sim::controllers::backstepping::BacksteppingParams),
     /// The proposed law: AUAB + nonlinear damping.
     Proposed(etcoop_sim::controllers::backstepping::BacksteppingParams),
+    /// ET-SMC (Kumari et al.): joint-space sliding mode, unsmoothed sign.
+    EtSmc(etcoop_sim::controllers::sliding_mode::SmcParams),
+    /// ET-AC (Xing et al.): object-space Slotine–Li adaptive control.
+    EtAc(etcoop_sim::controllers::adaptive::AdaptiveParams),
 }
 
 /// Expand presets in the value tree (so `--set` can address preset links), then deserialise with
@@ -282,15 +290,28 @@ pub fn from_value(mut v: toml::Value) -> Result<ScenarioSpec, (String, String)> 
     expand_presets(&mut v)?;
     serde_path_to_error::deserialize(v).map_err(|e| {
         let p = e.path().to_string();
-        (if p == "." { "(top level)".to_string() } else { p }, e.inner().to_string())
+        (
+            if p == "." {
+                "(top level)".to_string()
+            } else {
+                p
+            },
+            e.inner().to_string(),
+        )
     })
 }
 
 fn expand_presets(v: &mut toml::Value) -> Result<(), (String, String)> {
-    let Some(arms) = v.get_mut("arms").and_then(|a| a.as_array_mut()) else { return Ok(()) };
+    let Some(arms) = v.get_mut("arms").and_then(|a| a.as_array_mut()) else {
+        return Ok(());
+    };
     for (i, arm) in arms.iter_mut().enumerate() {
-        let Some(t) = arm.as_table_mut() else { continue };
-        let Some(p) = t.get("preset").cloned() else { continue };
+        let Some(t) = arm.as_table_mut() else {
+            continue;
+        };
+        let Some(p) = t.get("preset").cloned() else {
+            continue;
+        };
         let name = p.as_str().unwrap_or("");
         match name {
             "scorbot-planar-3r" => {
@@ -309,7 +330,10 @@ fn expand_presets(v: &mut toml::Value) -> Result<(), (String, String)> {
                     t.insert("links".into(), toml::Value::Array(links));
                 }
                 if !t.contains_key("tool_offset") {
-                    t.insert("tool_offset".into(), toml::Value::Array(vec![0.145.into(), 0.0.into()]));
+                    t.insert(
+                        "tool_offset".into(),
+                        toml::Value::Array(vec![0.145.into(), 0.0.into()]),
+                    );
                 }
             }
             other => {

@@ -1,1 +1,45 @@
-fn main() {}
+//! Benchmark of a full passive run of the paper's system: 6.28 s of simulated time, RK4 at
+//! 1 ms (6280 steps, 25 120 closed-chain evaluations), 629 trace rows, controller `none`,
+//! disturbance `none`, time-triggered ideal channel. Target (issue 2): ≤ 30 ms per run on one core.
+//!
+//! The free chain passes near-singular arm configurations after ≈ 1 s; the singularity guard is
+//! lowered (`plant.min_sigma = 1e-9`) so that the run covers the whole 6.28 s instead of stopping
+//! there (asserted below). Results: docs/benchmarks.md.
+use criterion::{black_box, criterion_group, criterion_main, Criterion};
+
+fn bench(c: &mut Criterion) {
+    let sets: Vec<String> = [
+        "controller={ kind = \"none\" }",
+        "trigger={ kind = \"tt\" }",
+        "disturbance.kind=none",
+        "plant.min_sigma=1e-9",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    let scenario = etcoop_scenario::load("paper", &sets).expect("paper scenario");
+    let (out, _) = scenario.run().expect("run starts");
+    assert!(
+        !out.summary.diverged,
+        "benchmark run diverged: {:?}",
+        out.summary.divergence_reason
+    );
+    assert_eq!(out.summary.samples, 629);
+    assert_eq!(out.summary.plant_steps, 6280);
+
+    let mut g = c.benchmark_group("sim");
+    g.sample_size(30);
+    g.bench_function(
+        "passive paper run, 6.28 s (6280 RK4 steps, 629 rows)",
+        |b| {
+            b.iter(|| {
+                let (out, _) = black_box(&scenario).run().unwrap();
+                black_box(out.trace.nrows())
+            })
+        },
+    );
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -57,6 +57,21 @@ pub struct RunConfig {
     pub reference: Option<Trajectory>,
     /// Evaluate controller and trigger at every plant step instead of every sample.
     pub continuous: bool,
+    /// What the trigger's measurement error `e_m = τ_a − τ̄` compares against.
+    pub trigger_reference: TriggerReference,
+}
+
+/// The `τ̄` of the event-triggering error `e_m = τ_a − τ̄`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TriggerReference {
+    /// The command the actuator applies (paper, Remark 1: τ̄_a drives the arms). The actuator
+    /// reports its held command with the sensor data (the sensor→controller link is ideal), so a
+    /// lost frame leaves `e_m` large and the rule fires again.
+    #[default]
+    Applied,
+    /// The last command the controller transmitted (the controller knows nothing of losses).
+    Sent,
 }
 
 /// What a run produces.
@@ -109,7 +124,9 @@ struct CommandPool {
 impl CommandPool {
     const CAP: usize = 1024;
     fn new(nj: usize) -> Self {
-        CommandPool { cmds: vec![vec![0.0; nj]; Self::CAP] }
+        CommandPool {
+            cmds: vec![vec![0.0; nj]; Self::CAP],
+        }
     }
     fn slot(&mut self, seq: u64) -> &mut Vec<f64> {
         &mut self.cmds[(seq as usize) % Self::CAP]
@@ -141,7 +158,10 @@ impl Actuator {
 
 /// Column names of the trace for a plant with these arm joint counts.
 pub fn trace_columns(dofs: &[usize], with_reference: bool, with_signals: bool) -> Vec<String> {
-    let mut c: Vec<String> = ["t", "px", "pz", "phi", "vx", "vz", "wphi"].iter().map(|s| s.to_string()).collect();
+    let mut c: Vec<String> = ["t", "px", "pz", "phi", "vx", "vz", "wphi"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
     if with_reference {
         for s in ["pxd", "pzd", "phid", "epx", "epz", "ephi"] {
             c.push(s.into());
@@ -173,11 +193,21 @@ pub fn trace_columns(dofs: &[usize], with_reference: bool, with_signals: bool) -
 
 /// Run the closed loop. Returns `Err` only when the run cannot start (unreachable or singular
 /// initial pose, bad configuration); a divergence during the run is reported in the summary.
-pub fn run(cfg: &RunConfig, plant: &mut Plant, blocks: Blocks) -> Result<(RunOutput, CommStats), SimError> {
+pub fn run(
+    cfg: &RunConfig,
+    plant: &mut Plant,
+    blocks: Blocks,
+) -> Result<(RunOutput, CommStats), SimError> {
     if !(cfg.sample_time > 0.0 && cfg.duration > 0.0 && cfg.plant_step > 0.0) {
-        return Err(SimError::Config("duration, sample time and plant step must be positive".into()));
+        return Err(SimError::Config(
+            "duration, sample time and plant step must be positive".into(),
+        ));
     }
-    let Blocks { controller: ctrl, trigger, channel } = blocks;
+    let Blocks {
+        controller: ctrl,
+        trigger,
+        channel,
+    } = blocks;
     let mut y = plant.initial_state(cfg.x0, cfg.v0)?;
     let nj = plant.nj();
     let k_arms = plant.model.n_arms();
@@ -198,7 +228,12 @@ pub fn run(cfg: &RunConfig, plant: &mut Plant, blocks: Blocks) -> Result<(RunOut
     ctrl.init_state(&mut xc);
     let mut xt = vec![0.0; trigger.state_len()];
     let mut pool = CommandPool::new(nj);
-    let mut act = Actuator { tau: vec![0.0; nj], seq: None, applied: 0, stale: 0 };
+    let mut act = Actuator {
+        tau: vec![0.0; nj],
+        seq: None,
+        applied: 0,
+        stale: 0,
+    };
     let mut tau_cmd = vec![0.0; nj];
     let mut tau_sent = vec![0.0; nj];
     let mut f_meas = vec![0.0; 3 * k_arms];
@@ -207,7 +242,10 @@ pub fn run(cfg: &RunConfig, plant: &mut Plant, blocks: Blocks) -> Result<(RunOut
     let mut error: Option<SimError> = None;
     let mut samples = 0usize;
     let bits = payload_bits(nj);
-    let mut comm = CommStats { payload_bits: bits, ..Default::default() };
+    let mut comm = CommStats {
+        payload_bits: bits,
+        ..Default::default()
+    };
     let mut seq: u64 = 0;
     let mut last_tx: Option<f64> = None;
     let mut min_iet = f64::INFINITY;
@@ -216,7 +254,10 @@ pub fn run(cfg: &RunConfig, plant: &mut Plant, blocks: Blocks) -> Result<(RunOut
     for k in 0..=n_steps {
         let t = k as f64 * period;
         // 1. sensors
-        if let Err(e) = plant.evaluate(t, &y, &act.tau).and_then(|_| plant.check(t, &y)) {
+        if let Err(e) = plant
+            .evaluate(t, &y, &act.tau)
+            .and_then(|_| plant.check(t, &y))
+        {
             error = Some(e);
             break;
         }
@@ -228,7 +269,14 @@ pub fn run(cfg: &RunConfig, plant: &mut Plant, blocks: Blocks) -> Result<(RunOut
         // 2. controller
         if !last {
             let (q, qd, xo, xod) = plant.split(&y);
-            let m = Measurement { t, q, qd, xo, xod, wrench: &f_meas };
+            let m = Measurement {
+                t,
+                q,
+                qd,
+                xo,
+                xod,
+                wrench: &f_meas,
+            };
             if let Err(e) = ctrl.update(&m, reference.as_ref(), &mut xc, period, &mut tau_cmd) {
                 error = Some(e);
                 break;
@@ -238,12 +286,30 @@ pub fn run(cfg: &RunConfig, plant: &mut Plant, blocks: Blocks) -> Result<(RunOut
             comm.evaluations += 1;
         }
         if let Some(i) = tau_cmd.iter().position(|v| !v.is_finite()) {
-            error = Some(SimError::Diverged { t, reason: format!("controller output tau[{i}] is not finite") });
+            error = Some(SimError::Diverged {
+                t,
+                reason: format!("controller output tau[{i}] is not finite"),
+            });
             break;
         }
         // 3. trigger
-        let ctx = TriggerContext { t, dt: period, tau: &tau_cmd, tau_sent: &tau_sent, signals: ctrl.signals(), first: seq == 0 };
-        let send = match if last { Ok(false) } else { trigger.decide(&ctx, &mut xt) } {
+        let reference_tau = match cfg.trigger_reference {
+            TriggerReference::Applied => &act.tau,
+            TriggerReference::Sent => &tau_sent,
+        };
+        let ctx = TriggerContext {
+            t,
+            dt: period,
+            tau: &tau_cmd,
+            tau_sent: reference_tau,
+            signals: ctrl.signals(),
+            first: seq == 0,
+        };
+        let send = match if last {
+            Ok(false)
+        } else {
+            trigger.decide(&ctx, &mut xt)
+        } {
             Ok(s) => s,
             Err(e) => {
                 error = Some(e);
@@ -256,7 +322,16 @@ pub fn run(cfg: &RunConfig, plant: &mut Plant, blocks: Blocks) -> Result<(RunOut
             seq += 1;
             pool.slot(seq).copy_from_slice(&tau_cmd);
             tau_sent.copy_from_slice(&tau_cmd);
-            channel.send(t, Frame { src: 0, dst: Some(1), seq, stamp: t, payload_bits: bits });
+            channel.send(
+                t,
+                Frame {
+                    src: 0,
+                    dst: Some(1),
+                    seq,
+                    stamp: t,
+                    payload_bits: bits,
+                },
+            );
             comm.transmissions += 1;
             if let Some(tl) = last_tx {
                 min_iet = min_iet.min(t - tl);
@@ -276,7 +351,15 @@ pub fn run(cfg: &RunConfig, plant: &mut Plant, blocks: Blocks) -> Result<(RunOut
             }
             internal_wrench(&plant.ws.wt, &plant.ws.wrench, &mut f_int);
             let sig = ctrl.signals().map(|s| (s.lyapunov, s.dissipation));
-            let rec = Record { t, r: reference.as_ref(), tau: &act.tau, f_int: &f_int, sent: sent_since_row, held: act.seq, sig };
+            let rec = Record {
+                t,
+                r: reference.as_ref(),
+                tau: &act.tau,
+                f_int: &f_int,
+                sent: sent_since_row,
+                held: act.seq,
+                sig,
+            };
             fill_row(&mut row, plant, &y, &rec);
             trace.push_row(&row);
             samples += 1;
@@ -309,7 +392,14 @@ pub fn run(cfg: &RunConfig, plant: &mut Plant, blocks: Blocks) -> Result<(RunOut
     comm.applied = act.applied;
     comm.stale = act.stale;
     comm.min_inter_event = if min_iet.is_finite() { min_iet } else { 0.0 };
-    let summary = Summary::new(cfg, &ctrl.name(), samples, rk.steps, rk.max_residual, error.as_ref());
+    let summary = Summary::new(
+        cfg,
+        &ctrl.name(),
+        samples,
+        rk.steps,
+        rk.max_residual,
+        error.as_ref(),
+    );
     Ok((RunOutput { trace, summary }, comm))
 }
 
@@ -338,11 +428,20 @@ fn fill_row(row: &mut [f64], plant: &Plant, y: &[f64], rec: &Record) {
         r.x.iter().for_each(|v| put(*v));
         for c in 0..3 {
             let e = r.x[c] - xo[c];
-            put(if c == 2 { etcoop_model::wrap_angle(e) } else { e });
+            put(if c == 2 {
+                etcoop_model::wrap_angle(e)
+            } else {
+                e
+            });
         }
     }
     q.iter().chain(qd).chain(rec.tau).for_each(|v| put(*v));
-    plant.ws.wrench.iter().chain(rec.f_int).for_each(|v| put(*v));
+    plant
+        .ws
+        .wrench
+        .iter()
+        .chain(rec.f_int)
+        .for_each(|v| put(*v));
     put(plant.constraint_residual());
     put(if rec.sent { 1.0 } else { 0.0 });
     put(rec.held.map(|s| s as f64).unwrap_or(0.0));

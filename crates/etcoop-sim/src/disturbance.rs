@@ -26,7 +26,11 @@ impl Disturbance {
         match self {
             Disturbance::None => out.iter_mut().for_each(|x| *x = 0.0),
             Disturbance::Paper { scale } => {
-                let prof = [2.0 + (2.0 * t).cos(), t.sin() + t.cos(), 2.0 + (2.0 * t).sin()];
+                let prof = [
+                    2.0 + (2.0 * t).cos(),
+                    t.sin() + t.cos(),
+                    2.0 + (2.0 * t).sin(),
+                ];
                 let mut o = 0;
                 for &n in dofs {
                     for j in 0..n {

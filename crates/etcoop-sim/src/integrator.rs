@@ -40,7 +40,14 @@ impl Rk4 {
     }
 
     /// One RK4 step of size `dt` from `(t, y)` in place.
-    pub fn step(&mut self, plant: &mut Plant, t: f64, y: &mut [f64], dt: f64, tau: &[f64]) -> Result<(), SimError> {
+    pub fn step(
+        &mut self,
+        plant: &mut Plant,
+        t: f64,
+        y: &mut [f64],
+        dt: f64,
+        tau: &[f64],
+    ) -> Result<(), SimError> {
         let n = y.len();
         plant.derivative(t, y, tau, &mut self.k1)?;
         self.max_residual = self.max_residual.max(plant.constraint_residual());
@@ -65,7 +72,14 @@ impl Rk4 {
 
     /// Integrate from `t0` to exactly `t1` with constant `tau`, checking divergence after each step
     /// (the check uses the stage-1 evaluation of the next step, or a final evaluation at `t1`).
-    pub fn integrate(&mut self, plant: &mut Plant, t0: f64, t1: f64, y: &mut [f64], tau: &[f64]) -> Result<(), SimError> {
+    pub fn integrate(
+        &mut self,
+        plant: &mut Plant,
+        t0: f64,
+        t1: f64,
+        y: &mut [f64],
+        tau: &[f64],
+    ) -> Result<(), SimError> {
         let span = t1 - t0;
         if span <= 0.0 {
             return Ok(());
@@ -76,7 +90,10 @@ impl Rk4 {
             let t = t0 + s as f64 * dt;
             self.step(plant, t, y, dt, tau)?;
             if y.iter().any(|v| !v.is_finite()) {
-                return Err(SimError::Diverged { t: t + dt, reason: "state is not finite".into() });
+                return Err(SimError::Diverged {
+                    t: t + dt,
+                    reason: "state is not finite".into(),
+                });
             }
         }
         plant.evaluate(t1, y, tau)?;

@@ -61,7 +61,13 @@ fn cols(trace: &Trace, prefix: &str) -> Vec<usize> {
         .names
         .iter()
         .enumerate()
-        .filter(|(_, n)| n.starts_with(prefix) && n[prefix.len()..].chars().next().is_some_and(|c| c.is_ascii_digit()))
+        .filter(|(_, n)| {
+            n.starts_with(prefix)
+                && n[prefix.len()..]
+                    .chars()
+                    .next()
+                    .is_some_and(|c| c.is_ascii_digit())
+        })
         .map(|(i, _)| i)
         .collect()
 }
@@ -70,7 +76,10 @@ fn cols(trace: &Trace, prefix: &str) -> Vec<usize> {
 /// payload `bits` per frame and desired internal wrench zero.
 pub fn compute(trace: &Trace, dt: f64, window: f64, bits: u32, hist_bins: usize) -> Metrics {
     let n = trace.nrows();
-    let mut m = Metrics { window_s: window, ..Default::default() };
+    let mut m = Metrics {
+        window_s: window,
+        ..Default::default()
+    };
     if n == 0 {
         return m;
     }
@@ -115,12 +124,28 @@ pub fn compute(trace: &Trace, dt: f64, window: f64, bits: u32, hist_bins: usize)
             }
         }
     }
-    m.internal_force_rms = if nfi > 0 { (fi2 / nfi as f64).sqrt() } else { 0.0 };
-    m.internal_force_rms_after_window = if nw > 0 { (fi2_w / nw as f64).sqrt() } else { 0.0 };
+    m.internal_force_rms = if nfi > 0 {
+        (fi2 / nfi as f64).sqrt()
+    } else {
+        0.0
+    };
+    m.internal_force_rms_after_window = if nw > 0 {
+        (fi2_w / nw as f64).sqrt()
+    } else {
+        0.0
+    };
     m.transmissions = tx_times.len() as u64;
     m.transmissions_tt = (t_end / dt).round() as u64;
-    m.bandwidth_saving = if m.transmissions_tt > 0 { 1.0 - m.transmissions as f64 / m.transmissions_tt as f64 } else { 0.0 };
-    m.bits_per_second = if t_end > 0.0 { m.transmissions as f64 * bits as f64 / t_end } else { 0.0 };
+    m.bandwidth_saving = if m.transmissions_tt > 0 {
+        1.0 - m.transmissions as f64 / m.transmissions_tt as f64
+    } else {
+        0.0
+    };
+    m.bits_per_second = if t_end > 0.0 {
+        m.transmissions as f64 * bits as f64 / t_end
+    } else {
+        0.0
+    };
     let iet: Vec<f64> = tx_times.windows(2).map(|w| w[1] - w[0]).collect();
     if !iet.is_empty() {
         let min = iet.iter().cloned().fold(f64::INFINITY, f64::min);

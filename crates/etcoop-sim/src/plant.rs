@@ -53,7 +53,15 @@ impl Plant {
         let ws = model.data();
         let dofs = model.arms.iter().map(|a| a.dof()).collect();
         let nj = model.n_joints();
-        Plant { model, ws, disturbance, limits, dofs, tau_d: vec![0.0; nj], x0: [0.0; 3] }
+        Plant {
+            model,
+            ws,
+            disturbance,
+            limits,
+            dofs,
+            tau_d: vec![0.0; nj],
+            x0: [0.0; 3],
+        }
     }
 
     /// Total joints `Σn`.
@@ -100,8 +108,20 @@ impl Plant {
         let nj = self.tau_d.len();
         let xo = [y[2 * nj], y[2 * nj + 1], y[2 * nj + 2]];
         let xod = [y[2 * nj + 3], y[2 * nj + 4], y[2 * nj + 5]];
-        closed_chain_dynamics(&self.model, &mut self.ws, &y[..nj], &y[nj..2 * nj], xo, xod, tau, &self.tau_d)
-            .map_err(|e| SimError::Diverged { t, reason: e.to_string() })
+        closed_chain_dynamics(
+            &self.model,
+            &mut self.ws,
+            &y[..nj],
+            &y[nj..2 * nj],
+            xo,
+            xod,
+            tau,
+            &self.tau_d,
+        )
+        .map_err(|e| SimError::Diverged {
+            t,
+            reason: e.to_string(),
+        })
     }
 
     /// The current joint disturbance (after the last evaluation).
@@ -110,7 +130,13 @@ impl Plant {
     }
 
     /// `ẏ = f(t, y, τ)` into `dy`.
-    pub fn derivative(&mut self, t: f64, y: &[f64], tau: &[f64], dy: &mut [f64]) -> Result<(), SimError> {
+    pub fn derivative(
+        &mut self,
+        t: f64,
+        y: &[f64],
+        tau: &[f64],
+        dy: &mut [f64],
+    ) -> Result<(), SimError> {
         self.evaluate(t, y, tau)?;
         let nj = self.nj();
         dy[..nj].copy_from_slice(&y[nj..2 * nj]);
@@ -132,10 +158,13 @@ impl Plant {
     /// Check the state of the last evaluation against the divergence limits.
     pub fn check(&self, t: f64, y: &[f64]) -> Result<(), SimError> {
         if let Some(i) = y.iter().position(|v| !v.is_finite()) {
-            return Err(SimError::Diverged { t, reason: format!("state component {i} is not finite") });
+            return Err(SimError::Diverged {
+                t,
+                reason: format!("state component {i} is not finite"),
+            });
         }
         let r = self.constraint_residual();
-        if !(r <= self.limits.max_constraint_error) {
+        if r.is_nan() || r > self.limits.max_constraint_error {
             return Err(SimError::Diverged {
                 t,
                 reason: format!(
@@ -145,24 +174,40 @@ impl Plant {
             });
         }
         let (_, qd, xo, _) = self.split(y);
-        if let Some(v) = qd.iter().map(|v| v.abs()).find(|v| *v > self.limits.max_joint_speed) {
+        if let Some(v) = qd
+            .iter()
+            .map(|v| v.abs())
+            .find(|v| *v > self.limits.max_joint_speed)
+        {
             return Err(SimError::Diverged {
                 t,
-                reason: format!("joint speed {v:.1} rad/s exceeds {:.0} rad/s", self.limits.max_joint_speed),
+                reason: format!(
+                    "joint speed {v:.1} rad/s exceeds {:.0} rad/s",
+                    self.limits.max_joint_speed
+                ),
             });
         }
         let ex = ((xo[0] - self.x0[0]).powi(2) + (xo[1] - self.x0[1]).powi(2)).sqrt();
         if ex > self.limits.max_object_excursion {
             return Err(SimError::Diverged {
                 t,
-                reason: format!("object moved {ex:.2} m from its start (limit {:.1} m)", self.limits.max_object_excursion),
+                reason: format!(
+                    "object moved {ex:.2} m from its start (limit {:.1} m)",
+                    self.limits.max_object_excursion
+                ),
             });
         }
         for (i, d) in self.ws.arms.iter().enumerate() {
             if d.jac.ncols() == 3 {
-                let s = Matrix3::from_fn(|r, c| d.jac[(r, c)]).singular_values().min();
+                let s = Matrix3::from_fn(|r, c| d.jac[(r, c)])
+                    .singular_values()
+                    .min();
                 if s < self.limits.min_sigma {
-                    return Err(SimError::Singular { t, arm: i, sigma_min: s });
+                    return Err(SimError::Singular {
+                        t,
+                        arm: i,
+                        sigma_min: s,
+                    });
                 }
             }
         }

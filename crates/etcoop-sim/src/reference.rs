@@ -18,7 +18,11 @@ pub struct Jet {
 impl Jet {
     /// The independent variable `t` (ṫ = 1).
     pub fn var(t: f64) -> Self {
-        Jet { v: t, d: 1.0, dd: 0.0 }
+        Jet {
+            v: t,
+            d: 1.0,
+            dd: 0.0,
+        }
     }
     /// A constant.
     pub fn c(v: f64) -> Self {
@@ -27,31 +31,51 @@ impl Jet {
     /// sin.
     pub fn sin(self) -> Self {
         let (s, c) = self.v.sin_cos();
-        Jet { v: s, d: c * self.d, dd: c * self.dd - s * self.d * self.d }
+        Jet {
+            v: s,
+            d: c * self.d,
+            dd: c * self.dd - s * self.d * self.d,
+        }
     }
     /// cos.
     pub fn cos(self) -> Self {
         let (s, c) = self.v.sin_cos();
-        Jet { v: c, d: -s * self.d, dd: -s * self.dd - c * self.d * self.d }
+        Jet {
+            v: c,
+            d: -s * self.d,
+            dd: -s * self.dd - c * self.d * self.d,
+        }
     }
 }
 
 impl Add for Jet {
     type Output = Jet;
     fn add(self, o: Jet) -> Jet {
-        Jet { v: self.v + o.v, d: self.d + o.d, dd: self.dd + o.dd }
+        Jet {
+            v: self.v + o.v,
+            d: self.d + o.d,
+            dd: self.dd + o.dd,
+        }
     }
 }
 impl Sub for Jet {
     type Output = Jet;
     fn sub(self, o: Jet) -> Jet {
-        Jet { v: self.v - o.v, d: self.d - o.d, dd: self.dd - o.dd }
+        Jet {
+            v: self.v - o.v,
+            d: self.d - o.d,
+            dd: self.dd - o.dd,
+        }
     }
 }
 impl Mul for Jet {
     type Output = Jet;
     fn mul(self, o: Jet) -> Jet {
-        Jet { v: self.v * o.v, d: self.d * o.v + self.v * o.d, dd: self.dd * o.v + 2.0 * self.d * o.d + self.v * o.dd }
+        Jet {
+            v: self.v * o.v,
+            d: self.d * o.v + self.v * o.d,
+            dd: self.dd * o.v + 2.0 * self.d * o.d + self.v * o.dd,
+        }
     }
 }
 impl Div for Jet {
@@ -97,8 +121,17 @@ impl Trajectory {
     /// `x_d, ẋ_d, ẍ_d` at `t`.
     pub fn eval(&self, t: f64) -> Reference {
         match self {
-            Trajectory::Hold { pose } => Reference { x: *pose, v: [0.0; 3], a: [0.0; 3] },
-            Trajectory::Lemniscate { center, amplitude, rate, phi } => {
+            Trajectory::Hold { pose } => Reference {
+                x: *pose,
+                v: [0.0; 3],
+                a: [0.0; 3],
+            },
+            Trajectory::Lemniscate {
+                center,
+                amplitude,
+                rate,
+                phi,
+            } => {
                 let th = Jet::var(t) * Jet::c(*rate);
                 let s = th.sin();
                 let c = th.cos();
@@ -106,7 +139,11 @@ impl Trajectory {
                 let a = Jet::c(*amplitude);
                 let x = Jet::c(center[0]) + a * s / den;
                 let z = Jet::c(center[1]) + a * s * c / den;
-                Reference { x: [x.v, z.v, *phi], v: [x.d, z.d, 0.0], a: [x.dd, z.dd, 0.0] }
+                Reference {
+                    x: [x.v, z.v, *phi],
+                    v: [x.d, z.d, 0.0],
+                    a: [x.dd, z.dd, 0.0],
+                }
             }
         }
     }

@@ -65,10 +65,19 @@ pub struct Communication {
 
 impl Summary {
     /// Build from the run's configuration and outcome.
-    pub fn new(cfg: &RunConfig, controller: &str, samples: usize, steps: u64, residual: f64, error: Option<&SimError>) -> Self {
+    pub fn new(
+        cfg: &RunConfig,
+        controller: &str,
+        samples: usize,
+        steps: u64,
+        residual: f64,
+        error: Option<&SimError>,
+    ) -> Self {
         let (diverged_at_s, divergence_reason) = match error {
             None => (None, None),
-            Some(SimError::Diverged { t, .. }) | Some(SimError::Singular { t, .. }) => (Some(*t), Some(error.unwrap().to_string())),
+            Some(SimError::Diverged { t, .. }) | Some(SimError::Singular { t, .. }) => {
+                (Some(*t), Some(error.unwrap().to_string()))
+            }
             Some(e) => (None, Some(e.to_string())),
         };
         Summary {

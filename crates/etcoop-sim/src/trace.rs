@@ -16,7 +16,10 @@ impl Trace {
     /// Empty trace with these columns and room for `rows` rows.
     pub fn new(names: Vec<String>, rows: usize) -> Self {
         let n = names.len();
-        Trace { names, data: Vec::with_capacity(rows * n) }
+        Trace {
+            names,
+            data: Vec::with_capacity(rows * n),
+        }
     }
 
     /// Number of columns.

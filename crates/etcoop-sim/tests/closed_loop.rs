@@ -24,7 +24,11 @@ fn col(t: &Trace, n: &str) -> Vec<f64> {
 /// Measured: the worst ratio ΔV/(dt·min D) is −0.021 (−0.45 while V ≥ 1e-5 V_0).
 #[test]
 fn lyapunov_decrease_time_triggered() {
-    let (out, _) = run(&["disturbance.kind=none", "controller.adaptation.gain=0", "trigger={kind=\"tt\"}"]);
+    let (out, _) = run(&[
+        "disturbance.kind=none",
+        "controller.adaptation.gain=0",
+        "trigger={kind=\"tt\"}",
+    ]);
     assert!(!out.summary.diverged);
     let v = col(&out.trace, "V");
     let d = col(&out.trace, "D");
@@ -36,10 +40,21 @@ fn lyapunov_decrease_time_triggered() {
         }
         checked += 1;
         let bound = -0.01 * dt * d[k].min(d[k + 1]);
-        assert!(v[k + 1] - v[k] <= bound, "k = {k}: ΔV = {:.3e} > {bound:.3e} (V = {:.3e}, D = {:.3e})", v[k + 1] - v[k], v[k], d[k]);
+        assert!(
+            v[k + 1] - v[k] <= bound,
+            "k = {k}: ΔV = {:.3e} > {bound:.3e} (V = {:.3e}, D = {:.3e})",
+            v[k + 1] - v[k],
+            v[k],
+            d[k]
+        );
     }
     assert!(checked >= 10, "only {checked} samples above the floor");
-    assert!(v[v.len() - 1] < 1e-5 * v[0], "V did not decay: {} -> {}", v[0], v[v.len() - 1]);
+    assert!(
+        v[v.len() - 1] < 1e-5 * v[0],
+        "V did not decay: {} -> {}",
+        v[0],
+        v[v.len() - 1]
+    );
 }
 
 /// With the Lyapunov trigger, between events `V̇ ≤ −(1 − ξ)D + ε`: outside a small ball where
@@ -52,7 +67,11 @@ fn lyapunov_decrease_time_triggered() {
 fn lyapunov_between_events_bound() {
     let (out, comm) = run(&["disturbance.kind=none", "controller.adaptation.gain=0"]);
     assert!(!out.summary.diverged);
-    assert!(comm.transmissions < 628, "the rule should save transmissions, sent {}", comm.transmissions);
+    assert!(
+        comm.transmissions < 628,
+        "the rule should save transmissions, sent {}",
+        comm.transmissions
+    );
     let v = col(&out.trace, "V");
     let d = col(&out.trace, "D");
     let t = col(&out.trace, "t");
@@ -60,10 +79,19 @@ fn lyapunov_between_events_bound() {
     for k in 0..v.len() - 1 {
         if v[k] >= 1e-4 {
             let bound = -0.01 * (1.0 - xi) * dt * d[k].min(d[k + 1]);
-            assert!(v[k + 1] - v[k] <= bound, "k = {k}: ΔV = {:.3e} > {bound:.3e}", v[k + 1] - v[k]);
+            assert!(
+                v[k + 1] - v[k] <= bound,
+                "k = {k}: ΔV = {:.3e} > {bound:.3e}",
+                v[k + 1] - v[k]
+            );
         }
         if t[k] >= 0.5 {
-            assert!(v[k] <= 1e-4, "t = {}: V = {:.3e} left the ultimate bound", t[k], v[k]);
+            assert!(
+                v[k] <= 1e-4,
+                "t = {}: V = {:.3e} left the ultimate bound",
+                t[k],
+                v[k]
+            );
         }
     }
 }
@@ -77,7 +105,10 @@ fn model_error_thirty_percent() {
         assert!(!out.summary.diverged, "model_error {me} diverged");
         let m = out.summary.metrics.unwrap();
         let e = m.max_error_after_window;
-        assert!(e[0] < 2e-3 && e[1] < 2e-3 && e[2] < 2e-3, "model_error {me}: {e:?}");
+        assert!(
+            e[0] < 2e-3 && e[1] < 2e-3 && e[2] < 2e-3,
+            "model_error {me}: {e:?}"
+        );
     }
 }
 
@@ -121,10 +152,26 @@ fn proposed_default_meets_targets() {
     let (out, _) = run(&[]);
     assert!(!out.summary.diverged);
     let m = out.summary.metrics.unwrap();
-    assert!(m.max_error_after_window[0] <= 1e-3, "{:?}", m.max_error_after_window);
-    assert!(m.max_error_after_window[1] <= 1e-3, "{:?}", m.max_error_after_window);
-    assert!(m.max_error_after_window[2] <= 1e-3, "{:?}", m.max_error_after_window);
-    assert!(m.internal_force_rms_after_window <= 1.0, "{}", m.internal_force_rms_after_window);
+    assert!(
+        m.max_error_after_window[0] <= 1e-3,
+        "{:?}",
+        m.max_error_after_window
+    );
+    assert!(
+        m.max_error_after_window[1] <= 1e-3,
+        "{:?}",
+        m.max_error_after_window
+    );
+    assert!(
+        m.max_error_after_window[2] <= 1e-3,
+        "{:?}",
+        m.max_error_after_window
+    );
+    assert!(
+        m.internal_force_rms_after_window <= 1.0,
+        "{}",
+        m.internal_force_rms_after_window
+    );
     assert!(m.bandwidth_saving >= 0.6, "saving {}", m.bandwidth_saving);
 }
 
@@ -133,7 +180,14 @@ fn proposed_default_meets_targets() {
 fn continuous_evaluation_has_positive_min_inter_event_time() {
     let (out, comm) = run(&["trigger_evaluation=continuous", "duration=2.0"]);
     assert!(!out.summary.diverged, "{:?}", out.summary.divergence_reason);
-    assert!(comm.evaluations >= 1999, "evaluated {} times", comm.evaluations);
+    assert!(
+        comm.evaluations >= 1999,
+        "evaluated {} times",
+        comm.evaluations
+    );
     assert!(comm.min_inter_event > 0.0);
-    println!("continuous ET: N = {}, min inter-event {:.4} s", comm.transmissions, comm.min_inter_event);
+    println!(
+        "continuous ET: N = {}, min inter-event {:.4} s",
+        comm.transmissions, comm.min_inter_event
+    );
 }

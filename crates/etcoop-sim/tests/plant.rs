@@ -29,7 +29,15 @@ fn csv(trace: &Trace) -> Vec<u8> {
 
 #[test]
 fn gravity_compensation_holds_the_paper_object_still() {
-    let c = load("paper", &sets(&["disturbance.kind=none", "controller.kind=gravity-compensation"])).unwrap();
+    let c = load(
+        "paper",
+        &sets(&[
+            "disturbance.kind=none",
+            "controller={ kind = \"gravity-compensation\" }",
+            "trigger={ kind = \"tt\" }",
+        ]),
+    )
+    .unwrap();
     let mut plant = c.plant();
     let mut ctrl = c.controller();
     let y = plant.initial_state([0.15, 0.10, 0.0], [0.0; 3]).unwrap();
@@ -41,7 +49,14 @@ fn gravity_compensation_holds_the_paper_object_still() {
     ctrl.init_state(&mut xc);
     {
         let (q, qd, xo, xod) = plant.split(&y);
-        let m = Measurement { t: 0.0, q, qd, xo, xod, wrench: &wrench0 };
+        let m = Measurement {
+            t: 0.0,
+            q,
+            qd,
+            xo,
+            xod,
+            wrench: &wrench0,
+        };
         ctrl.update(&m, None, &mut xc, 0.01, &mut tau).unwrap();
     }
     plant.evaluate(0.0, &y, &tau).unwrap();
@@ -60,7 +75,11 @@ fn gravity_compensation_holds_the_paper_object_still() {
         let f = &ws.wrench[3 * arm..3 * arm + 3];
         let want = [0.0, half_weight, 0.0];
         for c in 0..3 {
-            assert!((f[c] - want[c]).abs() <= 1e-9, "arm {}: F = {f:?}, want {want:?}", arm + 1);
+            assert!(
+                (f[c] - want[c]).abs() <= 1e-9,
+                "arm {}: F = {f:?}, want {want:?}",
+                arm + 1
+            );
         }
     }
 }
@@ -72,7 +91,8 @@ fn kinetic_energy_is_conserved_without_gravity_and_torque() {
         &sets(&[
             "gravity=0",
             "disturbance.kind=none",
-            "controller.kind=none",
+            "controller={ kind = \"none\" }",
+            "trigger={ kind = \"tt\" }",
             "object.initial_velocity=[0.05, -0.03, 0.2]",
             // The free chain drifts through near-singular arm configurations after ≈ 1.4–1.7 s
             // (σ_min(J) < 1e-3, the default guard); the closed-chain solve stays well-posed there
@@ -81,19 +101,27 @@ fn kinetic_energy_is_conserved_without_gravity_and_torque() {
         ]),
     )
     .unwrap();
-    assert!(c.model.arms.iter().all(|a| a.links.iter().all(|l| l.friction == 0.0)));
+    assert!(c
+        .model
+        .arms
+        .iter()
+        .all(|a| a.links.iter().all(|l| l.friction == 0.0)));
     let mut plant = c.plant();
     let mut y = plant.initial_state(c.run.x0, c.run.v0).unwrap();
     let tau = vec![0.0; plant.nj()];
     let e0 = plant.kinetic_energy(&y);
-    assert!(e0 > 1e-3, "initial kinetic energy {e0} should be clearly non-zero");
+    assert!(
+        e0 > 1e-3,
+        "initial kinetic energy {e0} should be clearly non-zero"
+    );
     let h = 1e-3;
     let mut rk = Rk4::new(plant.state_len(), h);
     let (mut max_rel, mut max_res) = (0.0f64, 0.0f64);
     let steps = 5000;
     for s in 0..steps {
         let t = s as f64 * h;
-        rk.integrate(&mut plant, t, t + h, &mut y, &tau).unwrap_or_else(|e| panic!("step {s}: {e}"));
+        rk.integrate(&mut plant, t, t + h, &mut y, &tau)
+            .unwrap_or_else(|e| panic!("step {s}: {e}"));
         max_res = max_res.max(plant.constraint_residual());
         let e = plant.kinetic_energy(&y);
         max_rel = max_rel.max((e - e0).abs() / e0);
@@ -102,8 +130,14 @@ fn kinetic_energy_is_conserved_without_gravity_and_torque() {
     println!(
         "energy: E0 = {e0:.6e} J, max |E - E0|/E0 = {max_rel:.3e}, max residual = {max_res:.3e} m over 5 s; x_o(5 s) = {xo:?}"
     );
-    assert!(max_rel <= 1e-6, "relative kinetic energy drift {max_rel:e} > 1e-6");
-    assert!(max_res <= 1e-8, "constraint residual {max_res:e} m > 1e-8 m");
+    assert!(
+        max_rel <= 1e-6,
+        "relative kinetic energy drift {max_rel:e} > 1e-6"
+    );
+    assert!(
+        max_res <= 1e-8,
+        "constraint residual {max_res:e} m > 1e-8 m"
+    );
 }
 
 #[test]
@@ -115,9 +149,16 @@ fn passive_run_falls_and_swings() {
     assert!(!s.diverged, "diverged: {:?}", s.divergence_reason);
     assert_eq!(s.samples, 101);
     assert_eq!(out.trace.nrows(), 101);
-    assert!(out.trace.data.iter().all(|v| v.is_finite()), "non-finite value in the trace");
+    assert!(
+        out.trace.data.iter().all(|v| v.is_finite()),
+        "non-finite value in the trace"
+    );
     let pz = out.trace.column("pz").unwrap();
-    let (imin, zmin) = pz.iter().copied().enumerate().fold((0, f64::INFINITY), |a, (i, z)| if z < a.1 { (i, z) } else { a });
+    let (imin, zmin) =
+        pz.iter().copied().enumerate().fold(
+            (0, f64::INFINITY),
+            |a, (i, z)| if z < a.1 { (i, z) } else { a },
+        );
     println!(
         "passive: pz(0) = {:.4}, min pz = {zmin:.4} at row {imin}, pz(1 s) = {:.4}, max residual = {:.3e} m",
         pz[0],
@@ -125,15 +166,28 @@ fn passive_run_falls_and_swings() {
         s.max_constraint_residual_m
     );
     assert!(pz[10] < pz[0], "the object must start falling");
-    assert!(zmin < pz[0] - 0.1, "the object must fall by more than 0.1 m, min pz = {zmin}");
+    assert!(
+        zmin < pz[0] - 0.1,
+        "the object must fall by more than 0.1 m, min pz = {zmin}"
+    );
     let rebound = pz[imin..].iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    assert!(rebound > zmin + 0.05, "the chain must swing back up after the lowest point");
-    assert!(s.max_constraint_residual_m <= 1e-8, "residual {:e}", s.max_constraint_residual_m);
+    assert!(
+        rebound > zmin + 0.05,
+        "the chain must swing back up after the lowest point"
+    );
+    assert!(
+        s.max_constraint_residual_m <= 1e-8,
+        "residual {:e}",
+        s.max_constraint_residual_m
+    );
     let res = out.trace.column("residual").unwrap();
     assert!(res.iter().all(|r| *r <= 1e-8));
     // zero torque throughout
     for n in out.trace.names.iter().filter(|n| n.starts_with("tau")) {
-        assert!(out.trace.column(n).unwrap().iter().all(|v| *v == 0.0), "{n} must be zero");
+        assert!(
+            out.trace.column(n).unwrap().iter().all(|v| *v == 0.0),
+            "{n} must be zero"
+        );
     }
 }
 
@@ -144,7 +198,9 @@ fn identical_runs_give_byte_identical_traces() {
         let a = csv(&c.run().unwrap().0.trace);
         let b = csv(&c.run().unwrap().0.trace);
         let c2 = load(name, &sets(&extra)).unwrap();
-        let t = std::thread::spawn(move || csv(&c2.run().unwrap().0.trace)).join().unwrap();
+        let t = std::thread::spawn(move || csv(&c2.run().unwrap().0.trace))
+            .join()
+            .unwrap();
         assert!(a.len() > 1000);
         assert!(a == b, "{name}: two runs differ");
         assert!(a == t, "{name}: a run on another thread differs");
@@ -155,17 +211,31 @@ fn identical_runs_give_byte_identical_traces() {
 fn divergence_is_reported_not_written_as_nan() {
     for (name, s) in [
         ("paper-passive", vec!["gravity=1e4"]),
-        ("paper", vec!["disturbance.kind=paper", "disturbance.scale=1e6"]),
+        (
+            "paper",
+            vec!["disturbance.kind=paper", "disturbance.scale=1e6"],
+        ),
     ] {
         let c = load(name, &sets(&s)).unwrap();
         let (out, _) = c.run().unwrap();
         let sum = &out.summary;
-        println!("{name} {s:?}: {:?} at {:?}", sum.divergence_reason, sum.diverged_at_s);
+        println!(
+            "{name} {s:?}: {:?} at {:?}",
+            sum.divergence_reason, sum.diverged_at_s
+        );
         assert!(sum.diverged, "{name} {s:?} should diverge");
-        assert!(sum.diverged_at_s.is_some_and(|t| t.is_finite() && t >= 0.0 && t <= c.run.duration));
-        assert!(sum.divergence_reason.as_deref().is_some_and(|r| !r.is_empty()));
+        assert!(sum
+            .diverged_at_s
+            .is_some_and(|t| (0.0..=c.run.duration).contains(&t)));
+        assert!(sum
+            .divergence_reason
+            .as_deref()
+            .is_some_and(|r| !r.is_empty()));
         assert!(out.trace.nrows() < 1 + (c.run.duration / c.run.sample_time).round() as usize);
-        assert!(out.trace.data.iter().all(|v| v.is_finite()), "{name}: non-finite value in the trace");
+        assert!(
+            out.trace.data.iter().all(|v| v.is_finite()),
+            "{name}: non-finite value in the trace"
+        );
         assert!(sum.max_constraint_residual_m.is_finite());
     }
 }

@@ -1,8 +1,9 @@
 //! The subcommands' bodies.
 use anyhow::{bail, Context, Result};
 use etcoop_model::algorithms::{
-    coriolis::coriolis_matrix, crba::mass_matrix, forward_kinematics::update_kinematics, gravity::gravity_torque,
-    jacobian::tool_jacobian, jacobian_derivative::tool_jacobian_derivative,
+    coriolis::coriolis_matrix, crba::mass_matrix, forward_kinematics::update_kinematics,
+    gravity::gravity_torque, jacobian::tool_jacobian,
+    jacobian_derivative::tool_jacobian_derivative,
 };
 use nalgebra::DMatrix;
 use std::path::Path;
@@ -10,7 +11,13 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 /// `etcoop run`.
-pub fn run(scenario: &str, out: &Path, sets: &[String], wall_time: bool, plot: bool) -> Result<ExitCode> {
+pub fn run(
+    scenario: &str,
+    out: &Path,
+    sets: &[String],
+    wall_time: bool,
+    plot: bool,
+) -> Result<ExitCode> {
     let c = etcoop_scenario::load(scenario, sets)?;
     let t0 = Instant::now();
     let (mut res, _comm) = c.run()?;
@@ -21,9 +28,12 @@ pub fn run(scenario: &str, out: &Path, sets: &[String], wall_time: bool, plot: b
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
     let tp = out.join("trace.csv");
     let f = std::fs::File::create(&tp).with_context(|| format!("creating {}", tp.display()))?;
-    res.trace.write_csv(std::io::BufWriter::new(f)).with_context(|| format!("writing {}", tp.display()))?;
+    res.trace
+        .write_csv(std::io::BufWriter::new(f))
+        .with_context(|| format!("writing {}", tp.display()))?;
     let sp = out.join("summary.json");
-    std::fs::write(&sp, serde_json::to_string_pretty(&res.summary)? + "\n").with_context(|| format!("writing {}", sp.display()))?;
+    std::fs::write(&sp, serde_json::to_string_pretty(&res.summary)? + "\n")
+        .with_context(|| format!("writing {}", sp.display()))?;
     if plot {
         crate::commands::plot_trace(&res.trace, &c.spec.name, &out.join("trace.png"))?;
     }
@@ -50,21 +60,37 @@ pub fn plot_trace(trace: &etcoop_sim::trace::Trace, title: &str, path: &Path) ->
 }
 
 fn mat_rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
-    (0..m.nrows()).map(|r| (0..m.ncols()).map(|c| m[(r, c)]).collect()).collect()
+    (0..m.nrows())
+        .map(|r| (0..m.ncols()).map(|c| m[(r, c)]).collect())
+        .collect()
 }
 
 /// `etcoop dynamics`.
-pub fn dynamics(scenario: &str, arm: usize, q: &[f64], qd: &[f64], json: bool, sets: &[String]) -> Result<()> {
+pub fn dynamics(
+    scenario: &str,
+    arm: usize,
+    q: &[f64],
+    qd: &[f64],
+    json: bool,
+    sets: &[String],
+) -> Result<()> {
     let c = etcoop_scenario::load(scenario, sets)?;
     if arm == 0 || arm > c.model.n_arms() {
-        bail!("--arm {arm}: the scenario has arms 1..={}", c.model.n_arms());
+        bail!(
+            "--arm {arm}: the scenario has arms 1..={}",
+            c.model.n_arms()
+        );
     }
     let a = &c.model.arms[arm - 1];
     let n = a.dof();
     if q.len() != n {
         bail!("--q: arm {arm} has {n} joints, got {} values", q.len());
     }
-    let qd: Vec<f64> = if qd.is_empty() { vec![0.0; n] } else { qd.to_vec() };
+    let qd: Vec<f64> = if qd.is_empty() {
+        vec![0.0; n]
+    } else {
+        qd.to_vec()
+    };
     if qd.len() != n {
         bail!("--qd: arm {arm} has {n} joints, got {} values", qd.len());
     }

@@ -5,7 +5,9 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 mod commands;
+mod compare;
 mod plots;
+mod sweep;
 
 /// Networked, event-triggered control of cooperative robot arms carrying a common object.
 #[derive(Parser, Debug)]
@@ -25,7 +27,8 @@ enum Cmd {
         #[arg(long, default_value = "out/run")]
         out: PathBuf,
         /// Override a scenario field by its dotted path, e.g. `--set gravity=0`,
-        /// `--set arms.0.links.1.mass=2`, `--set controller.kind=none`. Repeatable.
+        /// `--set arms.0.links.1.mass=2`, `--set 'controller={ kind = "none" }'` (a TOML value;
+        /// an inline table replaces the whole table). Repeatable. See docs/scenarios.md.
         #[arg(long = "set", value_name = "KEY=VALUE")]
         sets: Vec<String>,
         /// Leave the wall-clock time out of summary.json (so identical runs give identical files).
@@ -69,6 +72,48 @@ enum Cmd {
         #[arg(long = "set", value_name = "KEY=VALUE")]
         sets: Vec<String>,
     },
+    /// Monte-Carlo sweep: a Cartesian grid of `--param`s x seeds, run in parallel; writes
+    /// DIR/sweep.csv (one row per run), DIR/sweep.json (mean, std, fraction diverged per grid
+    /// point) and DIR/sweep.png. Ctrl-C writes the finished runs and exits 130. See docs/network.md.
+    Sweep {
+        /// Built-in scenario name or TOML file.
+        scenario: String,
+        /// Swept parameter `PATH=START:STOP:STEP` (stop inclusive), e.g.
+        /// `network.loss_prob=0:0.7:0.1`. Repeatable (Cartesian grid, last fastest).
+        #[arg(long = "param", value_name = "PATH=START:STOP:STEP", required = true)]
+        params: Vec<String>,
+        /// Seeds per grid point: seed = 1..=N overrides the scenario's `seed`.
+        #[arg(long, default_value_t = 10)]
+        seeds: u64,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Output directory (created if missing).
+        #[arg(long, default_value = "out/sweep")]
+        out: PathBuf,
+        /// Fixed scenario overrides, as for `run`. Repeatable.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        sets: Vec<String>,
+        /// Metric of sweep.png: a sweep.csv column or `fraction_diverged`.
+        #[arg(long, default_value = sweep::DEFAULT_METRIC)]
+        metric: String,
+        /// Do not draw sweep.png.
+        #[arg(long)]
+        no_plot: bool,
+    },
+    /// The paper's three-case controller comparison: writes DIR/comparison.md, comparison.json,
+    /// timing.json, figures (PNG) and runs/<name>/{trace.csv, summary.json} (docs/compare.md).
+    Compare {
+        /// Base scenario: built-in name (`paper`) or TOML file.
+        #[arg(default_value = "paper")]
+        base: String,
+        /// Output directory (created if missing).
+        #[arg(long, default_value = "out/compare")]
+        out: PathBuf,
+        /// Overrides applied to every run before the run's own, as for `run`.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        sets: Vec<String>,
+    },
     /// List the built-in scenarios.
     Scenarios,
 }
@@ -86,20 +131,74 @@ fn main() -> ExitCode {
 
 fn dispatch(cli: Cli) -> Result<ExitCode> {
     match cli.cmd {
-        Cmd::Run { scenario, out, sets, no_wall_time, no_plot } => commands::run(&scenario, &out, &sets, !no_wall_time, !no_plot),
-        Cmd::Dynamics { scenario, arm, q, qd, json, sets } => commands::dynamics(&scenario, arm, &q, &qd, json, &sets).map(|_| ExitCode::SUCCESS),
-        Cmd::ExportUrdf { scenario, arm, out, sets } => {
+        Cmd::Run {
+            scenario,
+            out,
+            sets,
+            no_wall_time,
+            no_plot,
+        } => commands::run(&scenario, &out, &sets, !no_wall_time, !no_plot),
+        Cmd::Dynamics {
+            scenario,
+            arm,
+            q,
+            qd,
+            json,
+            sets,
+        } => commands::dynamics(&scenario, arm, &q, &qd, json, &sets).map(|_| ExitCode::SUCCESS),
+        Cmd::ExportUrdf {
+            scenario,
+            arm,
+            out,
+            sets,
+        } => {
             let c = etcoop_scenario::load(&scenario, &sets)?;
             if arm == 0 || arm > c.model.n_arms() {
-                bail!("--arm {arm}: the scenario has arms 1..={}", c.model.n_arms());
+                bail!(
+                    "--arm {arm}: the scenario has arms 1..={}",
+                    c.model.n_arms()
+                );
             }
             let text = etcoop_model::urdf::arm_to_urdf(&c.model.arms[arm - 1]);
             match out {
-                Some(p) => std::fs::write(&p, text).with_context(|| format!("writing {}", p.display()))?,
+                Some(p) => {
+                    std::fs::write(&p, text).with_context(|| format!("writing {}", p.display()))?
+                }
                 None => print!("{text}"),
             }
             Ok(ExitCode::SUCCESS)
         }
+        Cmd::Sweep {
+            scenario,
+            params,
+            seeds,
+            jobs,
+            out,
+            sets,
+            metric,
+            no_plot,
+        } => {
+            let params = params
+                .iter()
+                .map(|p| sweep::parse_param(p))
+                .collect::<Result<Vec<_>>>()?;
+            let jobs = jobs.unwrap_or_else(|| {
+                std::thread::available_parallelism()
+                    .map(|n| n.get())
+                    .unwrap_or(1)
+            });
+            sweep::run(&sweep::Options {
+                scenario,
+                params,
+                seeds,
+                jobs,
+                out,
+                sets,
+                metric,
+                plot: !no_plot,
+            })
+        }
+        Cmd::Compare { base, out, sets } => compare::command(&base, &out, &sets),
         Cmd::Scenarios => {
             for (name, desc, _) in etcoop_scenario::builtins::BUILTINS {
                 println!("{name:<20} {desc}");

@@ -19,8 +19,12 @@ const SIZE: (u32, u32) = (1500, 1350);
 
 /// Whether `name` is `{prefix}{arm}_{rest}` with a numeric arm, and `rest` satisfies `tail`.
 fn matches(name: &str, prefix: &str, tail: impl Fn(&str) -> bool) -> bool {
-    let Some(r) = name.strip_prefix(prefix) else { return false };
-    let Some((arm, rest)) = r.split_once('_') else { return false };
+    let Some(r) = name.strip_prefix(prefix) else {
+        return false;
+    };
+    let Some((arm, rest)) = r.split_once('_') else {
+        return false;
+    };
     !arm.is_empty() && arm.bytes().all(|b| b.is_ascii_digit()) && tail(rest)
 }
 
@@ -48,8 +52,17 @@ fn label(name: &str) -> String {
 }
 
 /// A panel of time series, one per column.
-fn panel_of<'a>(t: &'a [f64], title: &str, y: &str, cols: &'a [(String, Vec<f64>)], style: Style) -> Panel<'a> {
-    cols.iter().fold(Panel::new(title, "t [s]", y), |p, (n, v)| p.with(Series::new(label(n), t, v, style)))
+fn panel_of<'a>(
+    t: &'a [f64],
+    title: &str,
+    y: &str,
+    cols: &'a [(String, Vec<f64>)],
+    style: Style,
+) -> Panel<'a> {
+    cols.iter()
+        .fold(Panel::new(title, "t [s]", y), |p, (n, v)| {
+            p.with(Series::new(label(n), t, v, style))
+        })
 }
 
 /// Draw the standard trace figure of a run to `path` (PNG).
@@ -60,14 +73,20 @@ pub fn plot_trace(trace: &Trace, title: &str, path: &Path) -> Result<()> {
     let (pxd, pzd, phid) = (col("pxd"), col("pzd"), col("phid"));
     let has_ref = !pxd.is_empty() && !pzd.is_empty();
 
-    let mut path_panel = Panel::new("object path (x–z plane)", "p_x [m]", "p_z [m]").equal_aspect(true);
+    let mut path_panel =
+        Panel::new("object path (x–z plane)", "p_x [m]", "p_z [m]").equal_aspect(true);
     path_panel = path_panel.with(Series::line("object", &px, &pz));
     if has_ref {
         path_panel = path_panel.with(Series::new("desired", &pxd, &pzd, Style::Dashed));
     }
     if let (Some(x0), Some(z0)) = (px.first(), pz.first()) {
         // Start marker (a one-point series is drawn as a dot).
-        path_panel = path_panel.with(Series::new("start", std::slice::from_ref(x0), std::slice::from_ref(z0), Style::Points));
+        path_panel = path_panel.with(Series::new(
+            "start",
+            std::slice::from_ref(x0),
+            std::slice::from_ref(z0),
+            Style::Points,
+        ));
     }
 
     let mut pose = Panel::new("object pose", "t [s]", "p_x, p_z [m];  φ [rad]")
@@ -75,12 +94,9 @@ pub fn plot_trace(trace: &Trace, title: &str, path: &Path) -> Result<()> {
         .with(Series::line("p_z", &t, &pz))
         .with(Series::line("φ", &t, &phi));
     if has_ref {
-        pose = pose.with(Series::new("p_x desired", &t, &pxd, Style::Dashed)).with(Series::new(
-            "p_z desired",
-            &t,
-            &pzd,
-            Style::Dashed,
-        ));
+        pose = pose
+            .with(Series::new("p_x desired", &t, &pxd, Style::Dashed))
+            .with(Series::new("p_z desired", &t, &pzd, Style::Dashed));
         if !phid.is_empty() {
             pose = pose.with(Series::new("φ desired", &t, &phid, Style::Dashed));
         }
@@ -89,19 +105,40 @@ pub fn plot_trace(trace: &Trace, title: &str, path: &Path) -> Result<()> {
     let q = columns(trace, |n| matches(n, "q", is_index));
     let tau = columns(trace, |n| matches(n, "tau", is_index));
     let wrench = columns(trace, |n| matches(n, "F", |r| matches!(r, "x" | "z" | "m")));
-    let internal = columns(trace, |n| matches(n, "FI", |r| matches!(r, "x" | "z" | "m")));
+    let internal = columns(trace, |n| {
+        matches(n, "FI", |r| matches!(r, "x" | "z" | "m"))
+    });
 
     let panels = vec![
         path_panel,
         pose,
         panel_of(&t, "joint angles", "q [rad]", &q, Style::Line),
-        panel_of(&t, "applied joint torques (held)", "τ [N m]", &tau, Style::Step),
-        panel_of(&t, "wrench of each end-effector on the object", "f [N];  μ [N m]", &wrench, Style::Line),
-        panel_of(&t, "internal wrenches (I − W†W) F", "f [N];  μ [N m]", &internal, Style::Line),
+        panel_of(
+            &t,
+            "applied joint torques (held)",
+            "τ [N m]",
+            &tau,
+            Style::Step,
+        ),
+        panel_of(
+            &t,
+            "wrench of each end-effector on the object",
+            "f [N];  μ [N m]",
+            &wrench,
+            Style::Line,
+        ),
+        panel_of(
+            &t,
+            "internal wrenches (I − W†W) F",
+            "f [N];  μ [N m]",
+            &internal,
+            Style::Line,
+        ),
     ];
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     }
-    figure(path, title, &panels, 3, 2, SIZE).with_context(|| format!("drawing {}", path.display()))?;
+    figure(path, title, &panels, 3, 2, SIZE)
+        .with_context(|| format!("drawing {}", path.display()))?;
     Ok(())
 }

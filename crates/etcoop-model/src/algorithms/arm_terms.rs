@@ -7,7 +7,7 @@ use super::forward_kinematics::update_kinematics;
 use super::grasp_map::{grasp_pose, grasp_transpose};
 use super::jacobian::tool_jacobian;
 use super::jacobian_derivative::tool_jacobian_derivative;
-use super::rnea::rnea;
+use super::rnea::rnea_prepared;
 use crate::system::{SystemData, SystemModel};
 use crate::wrap_angle;
 
@@ -35,7 +35,8 @@ pub fn arm_terms(
         let zeros = &mut ws.tmp[i];
         zeros.iter_mut().for_each(|z| *z = 0.0);
         let bias = &mut ws.bias_buf[i];
-        rnea(arm, d, qdi, zeros, sys.gravity, bias);
+        // mass_matrix just computed the spatial quantities at this configuration.
+        rnea_prepared(arm, d, qdi, zeros, sys.gravity, bias);
         for j in 0..n {
             d.bias[j] = bias[j];
         }

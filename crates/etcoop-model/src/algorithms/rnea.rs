@@ -36,6 +36,19 @@ pub fn rnea(
     tau: &mut [f64],
 ) {
     spatial_quantities(model, data);
+    rnea_prepared(model, data, qd, qdd, g, tau);
+}
+
+/// [`rnea`] when `data.s` and `data.inertia_o` are already up to date (e.g. right after
+/// [`mass_matrix`](super::crba::mass_matrix) at the same configuration).
+pub(crate) fn rnea_prepared(
+    model: &ArmModel,
+    data: &mut ArmData,
+    qd: &[f64],
+    qdd: &[f64],
+    g: f64,
+    tau: &mut [f64],
+) {
     let n = model.dof();
     let mut v = [0.0; 3];
     let mut a = [0.0, 0.0, g];

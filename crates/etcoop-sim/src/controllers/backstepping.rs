@@ -84,11 +84,17 @@ pub struct AdaptationParams {
 
 impl Default for AdaptationParams {
     fn default() -> Self {
-        AdaptationParams { gain: 1.0, normalised: true, bound: 0.5 }
+        AdaptationParams {
+            gain: 1.0,
+            normalised: true,
+            bound: 0.5,
+        }
     }
 }
 
-/// Parameters of the backstepping family (the shared gains of the fairness rule).
+/// Parameters of the backstepping family (the shared gains of the fairness rule). The defaults
+/// are etcoop's tuned preset for the paper's plant (docs/theory.md lists each change from the
+/// paper's printed gains; the literal set is the built-in scenario `paper-gains`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct BacksteppingParams {
@@ -127,8 +133,8 @@ impl Default for BacksteppingParams {
         BacksteppingParams {
             c1: [0.1; 3],
             c2: [30.0; 3],
-            c3: 8.5,
-            kappa: 81.0,
+            c3: 200.0,
+            kappa: 0.5,
             delta: 50.0,
             weighting: Weighting::Task,
             regressor: RegressorKind::Cooperative,
@@ -138,7 +144,7 @@ impl Default for BacksteppingParams {
             sr_inverse: Some(SrInverse::default()),
             phi_norm_scale: 1.0,
             model_error: 0.0,
-            damping_max: f64::INFINITY,
+            damping_max: 400.0,
         }
     }
 }
@@ -236,8 +242,20 @@ impl Controller for Backstepping {
         Some(&self.sig)
     }
 
-    fn update(&mut self, m: &Measurement, r: Option<&Reference>, x: &mut [f64], dt: f64, tau: &mut [f64]) -> Result<(), SimError> {
-        let r = r.ok_or_else(|| SimError::Config(format!("controller `{}` needs a reference trajectory", self.name())))?;
+    fn update(
+        &mut self,
+        m: &Measurement,
+        r: Option<&Reference>,
+        x: &mut [f64],
+        dt: f64,
+        tau: &mut [f64],
+    ) -> Result<(), SimError> {
+        let r = r.ok_or_else(|| {
+            SimError::Config(format!(
+                "controller `{}` needs a reference trajectory",
+                self.name()
+            ))
+        })?;
         let k3 = 3 * self.os.belief.n_arms();
         let nj = self.os.belief.n_joints();
         self.os.update(m.q, m.qd, m.xo, m.xod)?;
@@ -284,7 +302,9 @@ impl Controller for Backstepping {
             RegressorKind::Cooperative => {
                 self.os.regressor(&self.qd_r, &self.qdd_r, alpha2_dot);
                 for j in 0..nj {
-                    tau[j] = (0..self.n_theta()).map(|c| self.os.phi[(j, c)] * x[th_off + c]).sum();
+                    tau[j] = (0..self.n_theta())
+                        .map(|c| self.os.phi[(j, c)] * x[th_off + c])
+                        .sum();
                 }
                 self.os.phi.norm_squared() * p.phi_norm_scale * p.phi_norm_scale
             }
@@ -293,7 +313,11 @@ impl Controller for Backstepping {
                 p.phi_norm_scale * p.phi_norm_scale
             }
         };
-        let kappa = if self.variant == Variant::Proposed { p.kappa } else { 0.0 };
+        let kappa = if self.variant == Variant::Proposed {
+            p.kappa
+        } else {
+            0.0
+        };
         // Nonlinear damping κ‖Φ‖², saturated at `damping_max`: any positive extra damping keeps
         // V̇ ≤ −D, and the cap keeps the sampled loop inside its stability region (docs/theory.md).
         let k_damp = p.c3 + (kappa * phi_norm2).min(p.damping_max);
@@ -311,13 +335,31 @@ impl Controller for Backstepping {
         let e3_g: f64 = (0..nj).map(|j| self.sig.eta_e3[j] * self.tmp2[j]).sum();
         let d_e1: f64 = (0..3).map(|i| c1[i] * e1[i] * e1[i]).sum();
         let d_e2: f64 = (0..3).map(|i| c2[i] * e2[i] * e2[i]).sum();
-        self.sig.dissipation = if self.variant == Variant::Ab { d_e2 } else { d_e1 + d_e2 } + k_damp * e3_g;
-        let v1 = if self.variant == Variant::Ab { 0.0 } else { e1.norm_squared() / (2.0 * p.delta) };
-        self.sig.lyapunov = v1 + 0.5 * e2.norm_squared() + 0.5 * (e3.transpose() * self.os.rd.mbar * e3)[0];
+        self.sig.dissipation = if self.variant == Variant::Ab {
+            d_e2
+        } else {
+            d_e1 + d_e2
+        } + k_damp * e3_g;
+        let v1 = if self.variant == Variant::Ab {
+            0.0
+        } else {
+            e1.norm_squared() / (2.0 * p.delta)
+        };
+        self.sig.lyapunov =
+            v1 + 0.5 * e2.norm_squared() + 0.5 * (e3.transpose() * self.os.rd.mbar * e3)[0];
         // Force loop.
         let ef = {
             let (z, _) = x[3..].split_at_mut(k3);
-            force_loop(&self.os, &p.force, m.wrench, z, dt, &mut self.s3k, &mut self.s3k2, &mut self.tau_f)
+            force_loop(
+                &self.os,
+                &p.force,
+                m.wrench,
+                z,
+                dt,
+                &mut self.s3k,
+                &mut self.s3k2,
+                &mut self.tau_f,
+            )
         };
         for j in 0..nj {
             tau[j] += self.tau_f[j];
@@ -329,11 +371,17 @@ impl Controller for Backstepping {
         if a.gain > 0.0 {
             let nt = self.n_theta();
             let eta_n2 = self.os.rd.eta.norm_squared();
-            let norm = if a.normalised { 1.0 + phi_norm2 * eta_n2 } else { 1.0 };
+            let norm = if a.normalised {
+                1.0 + phi_norm2 * eta_n2
+            } else {
+                1.0
+            };
             match p.regressor {
                 RegressorKind::Cooperative => {
                     for c in 0..nt {
-                        self.grad[c] = (0..nj).map(|j| self.os.phi[(j, c)] * self.sig.eta_e3[j]).sum();
+                        self.grad[c] = (0..nj)
+                            .map(|j| self.os.phi[(j, c)] * self.sig.eta_e3[j])
+                            .sum();
                     }
                 }
                 RegressorKind::Lumped => self.grad.copy_from_slice(&self.sig.eta_e3),

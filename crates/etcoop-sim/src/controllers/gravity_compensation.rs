@@ -23,7 +23,11 @@ impl GravityCompensation {
     pub fn new(belief: SystemModel) -> Self {
         let ws = belief.data();
         let k = belief.n_arms();
-        GravityCompensation { belief, ws, f: vec![0.0; 3 * k] }
+        GravityCompensation {
+            belief,
+            ws,
+            f: vec![0.0; 3 * k],
+        }
     }
 }
 
@@ -32,7 +36,14 @@ impl Controller for GravityCompensation {
         "gravity-compensation".into()
     }
 
-    fn update(&mut self, m: &Measurement, _r: Option<&Reference>, _x: &mut [f64], _dt: f64, tau: &mut [f64]) -> Result<(), SimError> {
+    fn update(
+        &mut self,
+        m: &Measurement,
+        _r: Option<&Reference>,
+        _x: &mut [f64],
+        _dt: f64,
+        tau: &mut [f64],
+    ) -> Result<(), SimError> {
         let k = self.belief.n_arms();
         for i in 0..k {
             self.ws.wt[i] = grasp_transpose(m.xo, &self.belief.grasps[i]);

@@ -23,7 +23,7 @@ use etcoop_model::algorithms::grasp_map::{grasp_map_apply, grasp_pinv_apply};
 use etcoop_model::algorithms::reduced_model::{reduced_model, ReducedData};
 use etcoop_model::algorithms::sr_inverse::SrInverse;
 use etcoop_model::{perp, SystemData, SystemModel};
-use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
+use nalgebra::{DMatrix, Matrix3, Vector3};
 
 use crate::error::SimError;
 
@@ -91,7 +91,13 @@ impl ObjectSpace {
     }
 
     /// Evaluate the belief at the measured state: arm terms, Christoffel C, η, W†, projector.
-    pub fn update(&mut self, q: &[f64], qd: &[f64], xo: [f64; 3], xod: [f64; 3]) -> Result<(), SimError> {
+    pub fn update(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        xo: [f64; 3],
+        xod: [f64; 3],
+    ) -> Result<(), SimError> {
         arm_terms(&self.belief, &mut self.ws, q, qd, xo, xod);
         for (a, d) in self.belief.arms.iter().zip(self.ws.arms.iter_mut()) {
             coriolis_matrix(a, d);
@@ -106,7 +112,9 @@ impl ObjectSpace {
                 }
             }
         }
-        self.etat_eta_inv = ete.try_inverse().ok_or_else(|| SimError::Config("ηᵀη is singular".into()))?;
+        self.etat_eta_inv = ete
+            .try_inverse()
+            .ok_or_else(|| SimError::Config("ηᵀη is singular".into()))?;
         // Projector I − W†W, column by column.
         let k3 = self.proj.nrows();
         for c in 0..k3 {
@@ -142,7 +150,9 @@ impl ObjectSpace {
     /// `η v` into `out` (Σn).
     pub fn eta_mul(&self, v: Vector3<f64>, out: &mut [f64]) {
         for (r, o) in out.iter_mut().enumerate() {
-            *o = self.rd.eta[(r, 0)] * v[0] + self.rd.eta[(r, 1)] * v[1] + self.rd.eta[(r, 2)] * v[2];
+            *o = self.rd.eta[(r, 0)] * v[0]
+                + self.rd.eta[(r, 1)] * v[1]
+                + self.rd.eta[(r, 2)] * v[2];
         }
     }
 
@@ -275,10 +285,16 @@ pub struct ForceLoopParams {
 
 impl Default for ForceLoopParams {
     fn default() -> Self {
-        ForceLoopParams { kfp: 0.1, kfi: 20.0, desired: Vec::new(), enabled: true }
+        ForceLoopParams {
+            kfp: 0.1,
+            kfi: 20.0,
+            desired: Vec::new(),
+            enabled: true,
+        }
     }
 }
 
+#[allow(clippy::too_many_arguments)]
 /// The force loop's computation: given measured F, returns τ_f into `tau_f` and advances z_F
 /// (slice of the controller state, 3k) by dt. Returns ‖e_F‖.
 pub fn force_loop(
@@ -311,11 +327,3 @@ pub fn force_loop(
     os.jt_mul(scratch2, tau_f);
     ef2.sqrt()
 }
-
-/// Helper: a DVector view of a slice (allocation-free use of nalgebra ops is not needed here).
-pub fn norm(v: &[f64]) -> f64 {
-    v.iter().map(|x| x * x).sum::<f64>().sqrt()
-}
-
-#[allow(dead_code)]
-fn _unused(_: DVector<f64>) {}

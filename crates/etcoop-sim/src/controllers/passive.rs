@@ -10,7 +10,14 @@ impl Controller for Passive {
     fn name(&self) -> String {
         "none".into()
     }
-    fn update(&mut self, _m: &Measurement, _r: Option<&Reference>, _x: &mut [f64], _dt: f64, tau: &mut [f64]) -> Result<(), SimError> {
+    fn update(
+        &mut self,
+        _m: &Measurement,
+        _r: Option<&Reference>,
+        _x: &mut [f64],
+        _dt: f64,
+        tau: &mut [f64],
+    ) -> Result<(), SimError> {
         tau.iter_mut().for_each(|t| *t = 0.0);
         Ok(())
     }

@@ -24,7 +24,12 @@ pub struct DynamicParams {
 
 impl Default for DynamicParams {
     fn default() -> Self {
-        DynamicParams { base: LyapunovParams::default(), lambda: 10.0, theta: 1.0, nu0: 0.0 }
+        DynamicParams {
+            base: LyapunovParams::default(),
+            lambda: 10.0,
+            theta: 1.0,
+            nu0: 0.0,
+        }
     }
 }
 
@@ -57,7 +62,8 @@ impl TriggerRule for Dynamic {
         }
         let s_sig = ctx.need_signals("dynamic")?;
         let b = &self.p.base;
-        let s = b.xi * s_sig.dissipation + b.epsilon - lyapunov_term(ctx, &s_sig.eta_e3, b.cauchy_schwarz);
+        let s = b.xi * s_sig.dissipation + b.epsilon
+            - lyapunov_term(ctx, &s_sig.eta_e3, b.cauchy_schwarz);
         let fire = x[0] + self.p.theta * s < 0.0;
         x[0] = (x[0] + ctx.dt * (-self.p.lambda * x[0] + s)).max(0.0);
         if fire {

@@ -28,7 +28,13 @@ pub struct LyapunovParams {
 
 impl Default for LyapunovParams {
     fn default() -> Self {
-        LyapunovParams { xi: 0.9, epsilon: 1e-3, cauchy_schwarz: true, xi_f: 0.3, epsilon_f: 0.5 }
+        LyapunovParams {
+            xi: 0.9,
+            epsilon: 1e-3,
+            cauchy_schwarz: true,
+            xi_f: 0.3,
+            epsilon_f: 0.5,
+        }
     }
 }
 
@@ -53,12 +59,21 @@ pub fn lyapunov_term(ctx: &TriggerContext, eta_e3: &[f64], cauchy_schwarz: bool)
         let a = eta_e3.iter().map(|v| v * v).sum::<f64>().sqrt();
         a * ctx.em_norm()
     } else {
-        eta_e3.iter().enumerate().map(|(j, v)| v * ctx.em(j)).sum::<f64>().abs()
+        eta_e3
+            .iter()
+            .enumerate()
+            .map(|(j, v)| v * ctx.em(j))
+            .sum::<f64>()
+            .abs()
     }
 }
 
 /// `‖(I − W†W)J⁻ᵀe_m‖` with the controller's map, using `buf` as scratch.
-pub fn internal_term(ctx: &TriggerContext, map: &nalgebra::DMatrix<f64>, buf: &mut Vec<f64>) -> f64 {
+pub fn internal_term(
+    ctx: &TriggerContext,
+    map: &nalgebra::DMatrix<f64>,
+    buf: &mut Vec<f64>,
+) -> f64 {
     buf.resize(map.nrows(), 0.0);
     for (r, b) in buf.iter_mut().enumerate() {
         *b = (0..map.ncols()).map(|c| map[(r, c)] * ctx.em(c)).sum();
@@ -75,7 +90,9 @@ impl TriggerRule for Lyapunov {
             return Ok(true);
         }
         let s = ctx.need_signals("lyapunov")?;
-        let psi = lyapunov_term(ctx, &s.eta_e3, self.p.cauchy_schwarz) - self.p.xi * s.dissipation - self.p.epsilon;
+        let psi = lyapunov_term(ctx, &s.eta_e3, self.p.cauchy_schwarz)
+            - self.p.xi * s.dissipation
+            - self.p.epsilon;
         if psi >= 0.0 {
             return Ok(true);
         }

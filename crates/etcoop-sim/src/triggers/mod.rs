@@ -5,8 +5,8 @@
 //! Interface: inputs [`TriggerContext`] (τ_a, the last transmitted τ̄, the controller's
 //! [`TriggerSignals`]); state: a flat vector owned by the loop (e.g. the dynamic rule's ν, the
 //! ET-SMC rule's state at the last event); output: transmit or not. The measurement error is
-//! `e_m = τ_a − τ̄` with τ̄ the last *transmitted* value (the controller does not know about
-//! losses).
+//! `e_m = τ_a − τ̄` with τ̄ the command the actuator applies (default, the paper's Remark 1) or
+//! the last transmitted one (`trigger_reference = "sent"`); see `closed_loop::TriggerReference`.
 //!
 //! | rule | file | fires when |
 //! |---|---|---|
@@ -37,7 +37,7 @@ pub struct TriggerContext<'a> {
     pub dt: f64,
     /// Freshly computed command τ_a(t_k) (Σn).
     pub tau: &'a [f64],
-    /// Last transmitted command τ̄ (Σn).
+    /// The reference command τ̄ (Σn): applied by the actuator, or last transmitted.
     pub tau_sent: &'a [f64],
     /// Controller signals, if it exposes them.
     pub signals: Option<&'a TriggerSignals>,
@@ -53,7 +53,10 @@ impl TriggerContext<'_> {
 
     /// `‖e_m‖`.
     pub fn em_norm(&self) -> f64 {
-        (0..self.tau.len()).map(|j| self.em(j).powi(2)).sum::<f64>().sqrt()
+        (0..self.tau.len())
+            .map(|j| self.em(j).powi(2))
+            .sum::<f64>()
+            .sqrt()
     }
 
     /// The controller signals, or an error naming the rule that needs them.

@@ -16,6 +16,8 @@ impl TriggerRule for Relative {
         "relative".into()
     }
     fn decide(&mut self, ctx: &TriggerContext, _x: &mut [f64]) -> Result<bool, SimError> {
-        Ok(ctx.first || (0..ctx.tau.len()).any(|j| ctx.em(j).abs() >= self.delta * ctx.tau_sent[j].abs() + self.m1))
+        Ok(ctx.first
+            || (0..ctx.tau.len())
+                .any(|j| ctx.em(j).abs() >= self.delta * ctx.tau_sent[j].abs() + self.m1))
     }
 }

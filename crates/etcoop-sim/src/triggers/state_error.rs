@@ -32,7 +32,9 @@ impl TriggerRule for StateError {
         }
         let mut o = 0;
         for (i, &n) in self.dofs.iter().enumerate() {
-            let d2: f64 = (o..o + 2 * n).map(|j| (s.state_error[j] - x[j]).powi(2)).sum();
+            let d2: f64 = (o..o + 2 * n)
+                .map(|j| (s.state_error[j] - x[j]).powi(2))
+                .sum();
             if d2.sqrt() >= self.sigma[i] {
                 return Ok(true);
             }

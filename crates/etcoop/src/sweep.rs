@@ -1,0 +1,515 @@
+//! `etcoop sweep`: a Cartesian grid of parameter values × seeds, run in parallel, written as
+//! `sweep.csv` (one row per run), `sweep.json` (aggregates per grid point) and `sweep.png`
+//! (a metric vs the first swept parameter, mean ± std band). Format and rules: docs/network.md.
+//!
+//! Order: run `i = g · seeds + (s − 1)` for grid point `g` (row-major over the `--param`s, the
+//! last one fastest) and seed `s = 1..=N`. Results are collected, sorted by `i` and only then
+//! written, so the files are identical whatever `--jobs` is (no wall times in them).
+//! Ctrl-C: no new run is launched; the runs already finished are written (all of them, in
+//! order, with gaps where runs were never started; the `run` column gives the index), and the
+//! command exits with code 130.
+use anyhow::{bail, Context, Result};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use rayon::prelude::*;
+use serde_json::{json, Map, Value};
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+/// Default metric of the figure: Euclidean norm of the max (e_px, e_pz, e_φ) after the window.
+pub const DEFAULT_METRIC: &str = "metrics.max_error_after_window.norm";
+
+/// One `--param path=start:stop:step`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Param {
+    /// Dotted scenario path (as for `--set`).
+    pub path: String,
+    /// Values, ascending, as `--set` text (decimal, rounded to the inputs' precision).
+    pub values: Vec<String>,
+}
+
+fn decimals(s: &str) -> Option<usize> {
+    let s = s.trim();
+    if s.contains(['e', 'E']) {
+        return None;
+    }
+    Some(s.split_once('.').map(|(_, f)| f.len()).unwrap_or(0))
+}
+
+/// Parse `path=start:stop:step` (inclusive of `stop` within 1e-9 of a step).
+pub fn parse_param(spec: &str) -> Result<Param> {
+    let err = |m: String| {
+        anyhow::anyhow!(
+            "--param {spec}: {m} (expected PATH=START:STOP:STEP, e.g. network.loss_prob=0:0.7:0.1)"
+        )
+    };
+    let (path, range) = spec
+        .split_once('=')
+        .ok_or_else(|| err("missing `=`".into()))?;
+    let path = path.trim();
+    if path.is_empty() {
+        return Err(err("empty path".into()));
+    }
+    let parts: Vec<&str> = range.split(':').collect();
+    if parts.len() != 3 {
+        return Err(err(format!(
+            "need three `:`-separated numbers, got {}",
+            parts.len()
+        )));
+    }
+    let num = |name: &str, s: &str| -> Result<f64> {
+        let v: f64 = s
+            .trim()
+            .parse()
+            .map_err(|_| err(format!("{name} `{s}` is not a number")))?;
+        if !v.is_finite() {
+            return Err(err(format!("{name} must be finite, got {s}")));
+        }
+        Ok(v)
+    };
+    let (start, stop, step) = (
+        num("start", parts[0])?,
+        num("stop", parts[1])?,
+        num("step", parts[2])?,
+    );
+    if step <= 0.0 {
+        return Err(err(format!("step must be > 0, got {step}")));
+    }
+    if stop < start {
+        return Err(err(format!("stop ({stop}) must be >= start ({start})")));
+    }
+    let n = ((stop - start) / step + 1e-9).floor() as usize + 1;
+    if n > 100_000 {
+        return Err(err(format!("{n} values: too many")));
+    }
+    let prec = match (decimals(parts[0]), decimals(parts[2])) {
+        (Some(a), Some(b)) => Some(a.max(b)),
+        _ => None,
+    };
+    let values = (0..n)
+        .map(|i| {
+            let v = start + i as f64 * step;
+            match prec {
+                Some(p) => format!("{v:.p$}"),
+                None => format!("{v:e}"),
+            }
+        })
+        .collect();
+    Ok(Param {
+        path: path.to_string(),
+        values,
+    })
+}
+
+/// Options of one sweep.
+#[derive(Clone, Debug)]
+pub struct Options {
+    /// Scenario name or file.
+    pub scenario: String,
+    /// Swept parameters.
+    pub params: Vec<Param>,
+    /// Seeds per grid point (seeds 1..=N).
+    pub seeds: u64,
+    /// Worker threads.
+    pub jobs: usize,
+    /// Output directory.
+    pub out: PathBuf,
+    /// Fixed `--set` overrides (applied before the grid values).
+    pub sets: Vec<String>,
+    /// Metric of the figure.
+    pub metric: String,
+    /// Draw sweep.png.
+    pub plot: bool,
+}
+
+/// The result of one run: `diverged`, `diverged_at_s`, flattened numeric metrics, error text.
+#[derive(Clone, Debug)]
+struct RunResult {
+    diverged: bool,
+    diverged_at: Option<f64>,
+    metrics: Vec<(String, f64)>,
+    error: Option<String>,
+}
+
+const SKIP: &[&str] = &[
+    "delays",
+    "hist_edges_s",
+    "hist_counts",
+    "diverged",
+    "diverged_at_s",
+    "wall_time_s",
+];
+
+fn flatten(prefix: &str, v: &Value, out: &mut Vec<(String, f64)>) {
+    let key = |k: &str| {
+        if prefix.is_empty() {
+            k.to_string()
+        } else {
+            format!("{prefix}.{k}")
+        }
+    };
+    match v {
+        Value::Object(o) => {
+            for (k, x) in o {
+                if !SKIP.contains(&k.as_str()) {
+                    flatten(&key(k), x, out);
+                }
+            }
+        }
+        Value::Array(a) if a.len() <= 8 && a.iter().all(Value::is_number) => {
+            for (i, x) in a.iter().enumerate() {
+                flatten(&key(&i.to_string()), x, out);
+            }
+        }
+        Value::Number(n) => {
+            if let Some(f) = n.as_f64() {
+                out.push((prefix.to_string(), f));
+            }
+        }
+        _ => {}
+    }
+}
+
+fn run_one(scenario: &str, sets: &[String]) -> RunResult {
+    let fail = |e: String| RunResult {
+        diverged: true,
+        diverged_at: None,
+        metrics: Vec::new(),
+        error: Some(e),
+    };
+    let c = match etcoop_scenario::load(scenario, sets) {
+        Ok(c) => c,
+        Err(e) => return fail(e.to_string()),
+    };
+    let (out, _) = match c.run() {
+        Ok(r) => r,
+        Err(e) => return fail(e.to_string()),
+    };
+    let s = &out.summary;
+    let mut metrics = Vec::new();
+    let v = serde_json::to_value(s).unwrap_or(Value::Null);
+    flatten("", &v, &mut metrics);
+    if let Some(m) = &s.metrics {
+        let e = m.max_error_after_window;
+        metrics.push((
+            DEFAULT_METRIC.to_string(),
+            (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]).sqrt(),
+        ));
+    }
+    RunResult {
+        diverged: s.diverged,
+        diverged_at: s.diverged_at_s,
+        metrics,
+        error: None,
+    }
+}
+
+fn cell(v: Option<f64>) -> String {
+    match v {
+        Some(x) if x.is_finite() => format!("{x:?}"),
+        _ => String::new(),
+    }
+}
+
+fn csv_text(t: &str) -> String {
+    if t.contains([',', '"', '\n']) {
+        format!("\"{}\"", t.replace('"', "\"\"").replace('\n', " "))
+    } else {
+        t.to_string()
+    }
+}
+
+fn mean_std(xs: &[f64]) -> (f64, f64) {
+    let n = xs.len() as f64;
+    let m = xs.iter().sum::<f64>() / n;
+    let var = if xs.len() > 1 {
+        xs.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / (n - 1.0)
+    } else {
+        0.0
+    };
+    (m, var.sqrt())
+}
+
+fn num(x: f64) -> Value {
+    if x.is_finite() {
+        json!(x)
+    } else {
+        Value::Null
+    }
+}
+
+/// Run the sweep. Exit code: 0 done, 130 interrupted.
+pub fn run(o: &Options) -> Result<ExitCode> {
+    if o.params.is_empty() {
+        bail!("at least one --param PATH=START:STOP:STEP is needed");
+    }
+    if o.seeds == 0 {
+        bail!("--seeds must be >= 1");
+    }
+    if o.jobs == 0 {
+        bail!("--jobs must be >= 1");
+    }
+    // Grid points, row-major (last --param fastest).
+    let mut grid: Vec<Vec<usize>> = vec![Vec::new()];
+    for p in &o.params {
+        grid = grid
+            .into_iter()
+            .flat_map(|g| (0..p.values.len()).map(move |i| [g.clone(), vec![i]].concat()))
+            .collect();
+    }
+    let point_sets = |g: &[usize]| -> Vec<String> {
+        let mut s = o.sets.clone();
+        s.extend(
+            o.params
+                .iter()
+                .zip(g)
+                .map(|(p, &i)| format!("{}={}", p.path, p.values[i])),
+        );
+        s
+    };
+    // Validate every grid point before launching anything.
+    for g in &grid {
+        let sets = point_sets(g);
+        etcoop_scenario::load(&o.scenario, &sets).with_context(|| {
+            let vals: Vec<String> = o
+                .params
+                .iter()
+                .zip(g)
+                .map(|(p, &i)| format!("{}={}", p.path, p.values[i]))
+                .collect();
+            format!("sweep grid point {}", vals.join(", "))
+        })?;
+    }
+    let n_runs = grid.len() * o.seeds as usize;
+    std::fs::create_dir_all(&o.out).with_context(|| format!("creating {}", o.out.display()))?;
+
+    let stop = Arc::new(AtomicBool::new(false));
+    {
+        let stop = stop.clone();
+        // Only one handler per process; a second sweep in the same process keeps the first.
+        let _ = ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst));
+    }
+    let bar = ProgressBar::with_draw_target(Some(n_runs as u64), ProgressDrawTarget::stderr());
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} runs, ETA {eta}",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(o.jobs)
+        .build()
+        .context("building the thread pool")?;
+    let mut results: Vec<(usize, RunResult)> = pool.install(|| {
+        (0..n_runs)
+            .into_par_iter()
+            .filter_map(|i| {
+                if stop.load(Ordering::SeqCst) {
+                    return None;
+                }
+                let g = &grid[i / o.seeds as usize];
+                let seed = (i % o.seeds as usize) as u64 + 1;
+                let mut sets = point_sets(g);
+                sets.push(format!("seed={seed}"));
+                let r = run_one(&o.scenario, &sets);
+                bar.inc(1);
+                Some((i, r))
+            })
+            .collect()
+    });
+    bar.finish_and_clear();
+    results.sort_by_key(|r| r.0);
+    let interrupted = stop.load(Ordering::SeqCst) && results.len() < n_runs;
+
+    // Columns: union of metric names in run order (first appearance).
+    let mut cols: Vec<String> = Vec::new();
+    let mut seen = std::collections::HashSet::new();
+    for (_, r) in &results {
+        for (k, _) in &r.metrics {
+            if seen.insert(k.clone()) {
+                cols.push(k.clone());
+            }
+        }
+    }
+    let any_error = results.iter().any(|(_, r)| r.error.is_some());
+    let mut csv = String::from("run");
+    for p in &o.params {
+        write!(csv, ",{}", csv_text(&p.path))?;
+    }
+    csv.push_str(",seed,diverged,diverged_at_s");
+    for c in &cols {
+        write!(csv, ",{}", csv_text(c))?;
+    }
+    if any_error {
+        csv.push_str(",error");
+    }
+    csv.push('\n');
+    let value_of = |r: &RunResult, c: &str| r.metrics.iter().find(|(k, _)| k == c).map(|(_, v)| *v);
+    for (i, r) in &results {
+        let g = &grid[i / o.seeds as usize];
+        write!(csv, "{i}")?;
+        for (p, &gi) in o.params.iter().zip(g) {
+            write!(csv, ",{}", p.values[gi])?;
+        }
+        write!(
+            csv,
+            ",{},{},{}",
+            i % o.seeds as usize + 1,
+            r.diverged,
+            cell(r.diverged_at)
+        )?;
+        for c in &cols {
+            write!(csv, ",{}", cell(value_of(r, c)))?;
+        }
+        if any_error {
+            write!(csv, ",{}", csv_text(r.error.as_deref().unwrap_or("")))?;
+        }
+        csv.push('\n');
+    }
+    let csv_path = o.out.join("sweep.csv");
+    std::fs::write(&csv_path, csv).with_context(|| format!("writing {}", csv_path.display()))?;
+
+    // Aggregates per grid point: metrics over the finished runs that did not diverge.
+    let mut points = Vec::new();
+    let mut fig: Vec<(f64, f64, f64)> = Vec::new();
+    for (gi, g) in grid.iter().enumerate() {
+        let runs: Vec<&RunResult> = results
+            .iter()
+            .filter(|(i, _)| i / o.seeds as usize == gi)
+            .map(|(_, r)| r)
+            .collect();
+        let n_div = runs.iter().filter(|r| r.diverged).count();
+        let frac = if runs.is_empty() {
+            f64::NAN
+        } else {
+            n_div as f64 / runs.len() as f64
+        };
+        let mut stats = BTreeMap::new();
+        for c in &cols {
+            let xs: Vec<f64> = runs
+                .iter()
+                .filter(|r| !r.diverged)
+                .filter_map(|r| value_of(r, c))
+                .filter(|x| x.is_finite())
+                .collect();
+            if xs.is_empty() {
+                stats.insert(c.clone(), json!({"mean": null, "std": null, "n": 0}));
+            } else {
+                let (m, s) = mean_std(&xs);
+                stats.insert(
+                    c.clone(),
+                    json!({"mean": num(m), "std": num(s), "n": xs.len()}),
+                );
+            }
+        }
+        let mut params = Map::new();
+        for (p, &i) in o.params.iter().zip(g) {
+            params.insert(
+                p.path.clone(),
+                json!(p.values[i].parse::<f64>().unwrap_or(f64::NAN)),
+            );
+        }
+        let (fm, fs) = if o.metric == "fraction_diverged" {
+            let ind: Vec<f64> = runs
+                .iter()
+                .map(|r| if r.diverged { 1.0 } else { 0.0 })
+                .collect();
+            if ind.is_empty() {
+                (f64::NAN, f64::NAN)
+            } else {
+                mean_std(&ind)
+            }
+        } else {
+            let m = stats.get(&o.metric);
+            let get = |k: &str| {
+                m.and_then(|v| v.get(k))
+                    .and_then(Value::as_f64)
+                    .unwrap_or(f64::NAN)
+            };
+            (get("mean"), get("std"))
+        };
+        let x = o.params[0].values[g[0]].parse::<f64>().unwrap_or(f64::NAN);
+        // The figure shows the first parameter; with several params, only the first value of the others.
+        if g[1..].iter().all(|&i| i == 0) {
+            fig.push((x, fm, fs));
+        }
+        points.push(json!({
+            "params": params,
+            "runs": runs.len(),
+            "diverged": n_div,
+            "fraction_diverged": num(frac),
+            "metrics": stats,
+        }));
+    }
+    if !o.metric.is_empty()
+        && o.metric != "fraction_diverged"
+        && !cols.contains(&o.metric)
+        && !results.is_empty()
+    {
+        eprintln!(
+            "warning: --metric {}: no such column in sweep.csv (see its header)",
+            o.metric
+        );
+    }
+    let doc = json!({
+        "scenario": o.scenario,
+        "sets": o.sets,
+        "params": o.params.iter().map(|p| json!({"path": p.path, "values": p.values})).collect::<Vec<_>>(),
+        "seeds": o.seeds,
+        "runs_total": n_runs,
+        "runs_finished": results.len(),
+        "interrupted": interrupted,
+        "metric": o.metric,
+        "aggregates": "mean and sample std (n-1) over the finished, non-diverged runs of each grid point",
+        "points": points,
+    });
+    let json_path = o.out.join("sweep.json");
+    std::fs::write(&json_path, serde_json::to_string_pretty(&doc)? + "\n")
+        .with_context(|| format!("writing {}", json_path.display()))?;
+    if o.plot && !fig.is_empty() {
+        plot(&o.out.join("sweep.png"), o, &fig)?;
+    }
+    let n_div = results.iter().filter(|(_, r)| r.diverged).count();
+    eprintln!(
+        "sweep {}: {} of {} runs ({} grid points x {} seeds), {} diverged -> {}",
+        o.scenario,
+        results.len(),
+        n_runs,
+        grid.len(),
+        o.seeds,
+        n_div,
+        o.out.display()
+    );
+    if interrupted {
+        eprintln!("interrupted: wrote the {} finished runs", results.len());
+        return Ok(ExitCode::from(130));
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn plot(path: &Path, o: &Options, fig: &[(f64, f64, f64)]) -> Result<()> {
+    let x: Vec<f64> = fig.iter().map(|f| f.0).collect();
+    let mean: Vec<f64> = fig.iter().map(|f| f.1).collect();
+    let lo: Vec<f64> = fig.iter().map(|f| f.1 - f.2).collect();
+    let hi: Vec<f64> = fig.iter().map(|f| f.1 + f.2).collect();
+    let curve = etcoop_report::BandCurve {
+        label: format!("mean ± std over {} seeds", o.seeds),
+        x: &x,
+        mean: &mean,
+        lo: &lo,
+        hi: &hi,
+    };
+    etcoop_report::band_plot(
+        path,
+        &format!("{}: {}", o.scenario, o.metric),
+        &o.params[0].path,
+        &o.metric,
+        &[curve],
+        (900, 600),
+    )
+    .with_context(|| format!("writing {}", path.display()))?;
+    Ok(())
+}
