@@ -38,6 +38,17 @@ fn bench(c: &mut Criterion) {
             })
         },
     );
+    // The proposed event-triggered law in the default `paper` preset (disturbance on, Lyapunov
+    // rule, ideal channel): issue 3's closed-loop benchmark (target ≤ 50 ms per run).
+    let proposed = etcoop_scenario::load("paper", &[]).expect("paper scenario");
+    let (out, _) = proposed.run().expect("run starts");
+    assert!(!out.summary.diverged);
+    g.bench_function("proposed ET law, paper default preset, 6.28 s", |b| {
+        b.iter(|| {
+            let (out, _) = black_box(&proposed).run().unwrap();
+            black_box(out.trace.nrows())
+        })
+    });
     g.finish();
 }
 
