@@ -89,6 +89,14 @@ fn run_defs() -> Vec<RunDef> {
             sets: vec![s(r#"network={kind="bernoulli",loss_prob=0.4}"#)],
         },
         RunDef {
+            name: "proposed-wlan",
+            label: "proposed, 802.11b WLAN",
+            builtin: "paper-wlan",
+            sets: vec![s(
+                r#"network={kind="wlan",loss_prob=0.0,controller_pos=[0.0,0.0],actuator_pos=[5.0,0.0],interferers=[{position=[2.5,2.0],bw_share=0.2,period=1e-3,bits=80}]}"#,
+            )],
+        },
+        RunDef {
             name: "et-smc",
             label: "ET-SMC",
             builtin: "paper-et-smc",
@@ -110,7 +118,7 @@ fn run_defs() -> Vec<RunDef> {
 }
 
 /// The cases: (number, title, run names; the first is the proposed law).
-const CASES: [(u8, &str, &[&str]); 3] = [
+const CASES: [(u8, &str, &[&str]); 4] = [
     (
         1,
         "Case 1: proposed ET law vs time-triggered AB and AUAB",
@@ -125,6 +133,11 @@ const CASES: [(u8, &str, &[&str]); 3] = [
         3,
         "Case 3: proposed vs ET-SMC and ET-AC",
         &["proposed", "et-smc", "et-ac"],
+    ),
+    (
+        4,
+        "Network: the proposed law over TrueTime's 802.11b WLAN (interference BWshare 0.2)",
+        &["proposed", "proposed-wlan"],
     ),
 ];
 
@@ -481,7 +494,8 @@ fn claims(c: &Comparison) -> Vec<Claim> {
     let mut out = Vec::new();
     let prop = c.run("proposed");
     let pm = prop.filter(|r| r.ok()).and_then(|r| r.metrics.as_ref());
-    for (id, _, names) in CASES.iter() {
+    // The paper's IAV claim is about its three cases; the network case has no competitor.
+    for (id, _, names) in CASES.iter().filter(|c| c.0 <= 3) {
         let mut measured = vec![format!(
             "proposed IAV (e_px, e_pz, e_φ) = {} mm·s, mm·s, mrad·s",
             pm.map(iav_str).unwrap_or("n/a".into())
@@ -742,6 +756,63 @@ fn case_table(c: &Comparison, names: &[String]) -> String {
 }
 
 /// The comparison report in Markdown.
+/// Channel statistics of each run (from `summary.network`): frames, losses, retries,
+/// collisions, delays, utilisation and bits on the medium.
+fn network_table(c: &Comparison) -> String {
+    let h: Vec<String> = [
+        "controller",
+        "channel",
+        "sent",
+        "delivered",
+        "lost",
+        "retries",
+        "collisions",
+        "delay min/mean/p99/max [ms]",
+        "utilisation",
+        "bits on medium",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    let num = |v: &serde_json::Value, k: &str| v.get(k).and_then(|x| x.as_f64()).unwrap_or(0.0);
+    let rows: Vec<Vec<String>> = c
+        .runs
+        .iter()
+        .filter_map(|r| {
+            let s = r.summary.as_ref()?;
+            let n = s.network.as_ref()?;
+            let d = n.get("delay").cloned().unwrap_or_default();
+            let chan = s
+                .communication
+                .as_ref()
+                .map(|c| c.channel.clone())
+                .unwrap_or_default();
+            Some(vec![
+                r.label.clone(),
+                chan,
+                format!("{}", num(n, "frames_sent")),
+                format!("{}", num(n, "delivered")),
+                format!("{}", num(n, "lost")),
+                format!("{}", num(n, "retries")),
+                format!("{}", num(n, "collisions")),
+                format!(
+                    "{}/{}/{}/{}",
+                    fmt_num(1e3 * num(&d, "min"), 3),
+                    fmt_num(1e3 * num(&d, "mean"), 3),
+                    fmt_num(1e3 * num(&d, "p99"), 3),
+                    fmt_num(1e3 * num(&d, "max"), 3)
+                ),
+                fmt_num(num(n, "utilisation"), 3),
+                format!("{}", num(n, "bits_sent")),
+            ])
+        })
+        .collect();
+    format!(
+        "\n## Network statistics (controller→actuator channel)\n\n{}",
+        markdown_table(&h, &rows)
+    )
+}
+
 pub fn markdown(c: &Comparison) -> String {
     let mut md = String::new();
     md.push_str(&format!(
@@ -784,6 +855,7 @@ pub fn markdown(c: &Comparison) -> String {
         })
         .collect();
     md.push_str(&markdown_table(&h, &rows));
+    md.push_str(&network_table(c));
     md.push_str(&format!(
         "\n## Packet-drop sweep (proposed law, Bernoulli loss, {} seeds per p)\n\n",
         SWEEP_SEEDS
