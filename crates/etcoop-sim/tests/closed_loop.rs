@@ -191,3 +191,28 @@ fn continuous_evaluation_has_positive_min_inter_event_time() {
         comm.transmissions, comm.min_inter_event
     );
 }
+
+/// Remark 4: larger ξ gives fewer transmissions and larger errors. Checked as stated over
+/// ξ ∈ {0.1, 0.3, 0.5, 0.7, 0.9} on the default preset. Our reconstruction disagrees (measured
+/// N = 222, 204, 213, 224, 212; IAV(e_px) = 5.82, 5.85, 5.84, 6.01, 5.83 mm·s): the
+/// internal-force companion and the closed-loop feedback of fewer early transmissions dominate.
+#[test]
+#[ignore = "reconstruction disagrees with Remark 4: N = 222, 204, 213, 224, 212 for ξ = 0.1 … 0.9 (not monotone)"]
+fn larger_xi_fewer_transmissions_larger_errors() {
+    let mut prev: Option<(u64, f64)> = None;
+    for xi in ["0.1", "0.3", "0.5", "0.7", "0.9"] {
+        let (out, comm) = run(&[&format!("trigger.xi={xi}")]);
+        assert!(!out.summary.diverged);
+        let iav = out.summary.metrics.unwrap().iav_error[0];
+        println!("ξ = {xi}: N = {}, IAV(e_px) = {iav:.5}", comm.transmissions);
+        if let Some((n0, i0)) = prev {
+            assert!(
+                comm.transmissions <= n0,
+                "ξ = {xi}: N rose from {n0} to {}",
+                comm.transmissions
+            );
+            assert!(iav >= i0 - 1e-12, "ξ = {xi}: IAV fell from {i0} to {iav}");
+        }
+        prev = Some((comm.transmissions, iav));
+    }
+}

@@ -141,7 +141,15 @@ fn same_command_twice_gives_identical_json() {
 
 #[test]
 fn builtins_spell_out_the_compared_runs() {
-    for n in ["tt-ab", "tt-auab", "et-ab", "et-auab", "et-smc", "et-ac"] {
+    for n in [
+        "tt-ab",
+        "tt-auab",
+        "et-ab",
+        "et-auab",
+        "et-smc",
+        "et-ac",
+        "proposed-wlan",
+    ] {
         let r = run(n);
         let b = r["builtin"].as_str().unwrap();
         let file = etcoop_summary(b);
