@@ -1,0 +1,114 @@
+//! The closed loop over non-ideal channels: deliveries at exact instants, stale frames dropped,
+//! the paper's WLAN packet-drop case.
+use etcoop_scenario::load;
+
+fn run(name: &str, extra: &[&str]) -> (etcoop_sim::RunOutput, etcoop_sim::CommStats) {
+    let sets: Vec<String> = extra.iter().map(|s| s.to_string()).collect();
+    load(name, &sets)
+        .expect("scenario loads")
+        .run()
+        .expect("run starts")
+}
+
+/// A constant 25 ms delay (longer than dt = 10 ms): every TT frame is applied 2.5 samples late,
+/// in order, none stale; the held sequence number at t_k is the one sent at t_k − 25 ms. (Gravity
+/// compensation without disturbance: the delivery mechanics are under test, not a feedback law,
+/// and the high-gain preset is not designed for 25 ms of delay.)
+#[test]
+fn delayed_frames_are_applied_at_their_delivery_instant() {
+    let (out, comm) = run(
+        "paper",
+        &[
+            "controller={kind=\"gravity-compensation\"}",
+            "disturbance.kind=none",
+            "trigger={kind=\"tt\"}",
+            "network={kind=\"delay\",delay=0.025}",
+            "duration=1.0",
+        ],
+    );
+    assert!(!out.summary.diverged, "{:?}", out.summary.divergence_reason);
+    assert_eq!(comm.transmissions, 100);
+    assert_eq!(comm.stale, 0);
+    // Frames sent after 0.975 s (at 0.98 and 0.99 s) arrive after the run ends.
+    assert_eq!(comm.applied, 98);
+    let held = out.trace.column("held_seq").unwrap();
+    let t = out.trace.column("t").unwrap();
+    for (k, (h, tk)) in held.iter().zip(&t).enumerate() {
+        // seq s is sent at (s − 1)·dt and delivered at (s − 1)·dt + 0.025.
+        let expected = if *tk < 0.025 - 1e-12 {
+            0.0
+        } else {
+            ((tk - 0.025) / 0.01 + 1e-9).floor() + 1.0
+        };
+        assert_eq!(*h, expected, "row {k} (t = {tk})");
+    }
+}
+
+/// Jittered delays without FIFO reorder frames; the actuator keeps the newest and drops older
+/// ones as stale.
+#[test]
+fn reordered_frames_are_dropped_as_stale() {
+    let (out, comm) = run(
+        "paper",
+        &[
+            "controller={kind=\"gravity-compensation\"}",
+            "disturbance.kind=none",
+            "trigger={kind=\"tt\"}",
+            "network={kind=\"delay\",delay=0.0,fifo=false,jitter={kind=\"uniform\",max=0.03}}",
+            "duration=1.0",
+        ],
+    );
+    assert!(!out.summary.diverged, "{:?}", out.summary.divergence_reason);
+    assert!(
+        comm.stale > 0,
+        "no stale frame with 30 ms jitter at 10 ms period"
+    );
+    let held = out.trace.column("held_seq").unwrap();
+    assert!(
+        held.windows(2).all(|w| w[1] >= w[0]),
+        "the held sequence number went backwards"
+    );
+}
+
+/// The paper's Case 2 over the 802.11b WLAN: drop probability 0.4 (per transmission attempt,
+/// TrueTime's `loss_prob`) stays stable. Measured over seeds 1–3: stable at 0 and 0.4.
+#[test]
+fn wlan_drop_040_is_stable() {
+    for seed in ["1", "2", "3"] {
+        for p in ["0.0", "0.4"] {
+            let (out, _) = run(
+                "paper-wlan",
+                &[&format!("network.loss_prob={p}"), &format!("seed={seed}")],
+            );
+            assert!(
+                !out.summary.diverged,
+                "p = {p}, seed {seed}: {:?}",
+                out.summary.divergence_reason
+            );
+        }
+    }
+}
+
+/// The paper's Fig 10 observation: with drop probability 0.4 the proposed law triggers more
+/// often than without loss. Over the WLAN the MAC retries turn the loss into delay and N does
+/// not rise (measured by the sweep in docs/network.md over 10 seeds: N = 211.3 ± 2.3 at 0 and
+/// 209.4 ± 5.1 at 0.4).
+#[test]
+#[ignore = "reconstruction disagrees: over the WLAN N does not rise with loss 0.4 (211.3 vs 209.4, 10 seeds)"]
+fn wlan_drop_040_triggers_more() {
+    let n = |p: &str| -> f64 {
+        (1..=5)
+            .map(|s| {
+                run(
+                    "paper-wlan",
+                    &[&format!("network.loss_prob={p}"), &format!("seed={s}")],
+                )
+                .1
+                .transmissions as f64
+            })
+            .sum::<f64>()
+            / 5.0
+    };
+    let (n0, n4) = (n("0.0"), n("0.4"));
+    assert!(n4 > n0, "N at 0.4 = {n4}, at 0 = {n0}");
+}
