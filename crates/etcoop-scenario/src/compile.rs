@@ -194,6 +194,21 @@ pub fn compile(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
     }
     check_controller(&spec.controller)?;
     check_trigger(&spec.trigger)?;
+    let n = &spec.sensors.noise;
+    for (name, v) in [
+        ("q", n.q),
+        ("qd", n.qd),
+        ("pose", n.pose),
+        ("twist", n.twist),
+        ("wrench", n.wrench),
+    ] {
+        if !v.is_finite() || v < 0.0 {
+            return Err(field(
+                format!("sensors.noise.{name}"),
+                format!("must be a non-negative finite standard deviation, got {v}"),
+            ));
+        }
+    }
     spec.network
         .build(spec.seed)
         .map_err(|m| field("network", m))?;
@@ -207,6 +222,8 @@ pub fn compile(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
         reference: spec.reference.clone(),
         continuous: spec.trigger_evaluation == Evaluation::Continuous,
         trigger_reference: spec.trigger_reference,
+        sensors: spec.sensors,
+        seed: spec.seed,
     };
     Ok(Compiled {
         spec,
@@ -551,6 +568,9 @@ impl Compiled {
             evaluations: comm.evaluations,
             min_inter_event_s: comm.min_inter_event,
             payload_bits: comm.payload_bits,
+            sensor_frames: comm.sensor_frames,
+            sensor_applied: comm.sensor_applied,
+            sensor_payload_bits: comm.sensor_payload_bits,
         });
         let mut net = serde_json::to_value(stats).unwrap_or(serde_json::Value::Null);
         if let serde_json::Value::Object(o) = &mut net {

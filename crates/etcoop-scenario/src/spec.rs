@@ -54,6 +54,9 @@ pub struct ScenarioSpec {
     /// actuator's held command, reported with the sensor data) or `sent`.
     #[serde(default)]
     pub trigger_reference: etcoop_sim::closed_loop::TriggerReference,
+    /// Sensor noise and the sensor→controller link (default: exact, ideal).
+    #[serde(default)]
+    pub sensors: etcoop_sim::sensors::SensorConfig,
     /// The controller→actuator channel (default: ideal).
     #[serde(default)]
     pub network: crate::network::NetworkSpec,

@@ -3,7 +3,9 @@
 //! Time is split by the controller's sample instants `t_k = k·dt` (k = 0 … N, `N = round(T/dt)`).
 //! At each `t_k`:
 //! 1. **sample sensors**: q, q̇, x_o, ẋ_o from the plant state, and the wrist wrenches `F` the
-//!    plant produces at `t_k` under the torque the actuator holds (`F(t_k⁻)`);
+//!    plant produces at `t_k` under the torque the actuator holds (`F(t_k⁻)`), plus optional
+//!    noise ([`crate::sensors`]); with a networked sensor link the snapshot is sent to the
+//!    controller, deliveries due at `t_k` are processed, and the controller uses the newest one;
 //! 2. **update controller**: τ_cmd from the measurement, the reference `x_d(t_k)` and the
 //!    controller state; the controller state advances to `t_{k+1}`;
 //! 3. **evaluate the trigger**: the rule decides whether τ_cmd is transmitted (the first sample
@@ -27,11 +29,12 @@
 //! A divergence (non-finite state, constraint blow-up, state out of bounds, singular arm) stops
 //! the run: the rows recorded before it are kept, the summary says `diverged` with the time and
 //! reason, and no NaN is ever written.
-use crate::controllers::{Controller, Measurement, Reference};
+use crate::controllers::{Controller, Reference};
 use crate::error::SimError;
 use crate::integrator::Rk4;
 use crate::plant::Plant;
 use crate::reference::Trajectory;
+use crate::sensors::{SensorConfig, Sensors, ACTUATOR_NODE, CONTROLLER_NODE};
 use crate::summary::Summary;
 use crate::trace::Trace;
 use crate::triggers::{TriggerContext, TriggerRule};
@@ -59,6 +62,10 @@ pub struct RunConfig {
     pub continuous: bool,
     /// What the trigger's measurement error `e_m = τ_a − τ̄` compares against.
     pub trigger_reference: TriggerReference,
+    /// Sensor noise and the sensor→controller link.
+    pub sensors: SensorConfig,
+    /// Seed of the sensor-noise stream.
+    pub seed: u64,
 }
 
 /// The `τ̄` of the event-triggering error `e_m = τ_a − τ̄`.
@@ -114,6 +121,12 @@ pub struct CommStats {
     pub min_inter_event: f64,
     /// Bits per control frame payload.
     pub payload_bits: u32,
+    /// Sensor frames sent over the network (0 with an ideal sensor link).
+    pub sensor_frames: u64,
+    /// Sensor frames the controller used.
+    pub sensor_applied: u64,
+    /// Bits per sensor frame payload.
+    pub sensor_payload_bits: u32,
 }
 
 /// Ring of transmitted commands, indexed by sequence number (no allocation per transmission).
@@ -236,7 +249,7 @@ pub fn run(
     };
     let mut tau_cmd = vec![0.0; nj];
     let mut tau_sent = vec![0.0; nj];
-    let mut f_meas = vec![0.0; 3 * k_arms];
+    let mut sensors = Sensors::new(cfg.sensors, cfg.seed, nj, 3 * k_arms);
     let mut f_int = vec![0.0; 3 * k_arms];
     let mut row = vec![0.0; trace.ncols()];
     let mut error: Option<SimError> = None;
@@ -261,22 +274,23 @@ pub fn run(
             error = Some(e);
             break;
         }
-        f_meas.copy_from_slice(&plant.ws.wrench);
-        let reference: Option<Reference> = cfg.reference.as_ref().map(|r| r.eval(t));
-        // The last instant t = T is only recorded: no command is computed for after the run, so
-        // a time-triggered run transmits N_TT = T/dt frames.
+        {
+            let (q, qd, xo, xod) = plant.split(&y);
+            sensors.sample(t, q, qd, xo, xod, &plant.ws.wrench);
+        }
+        // The last instant t = T is only recorded: nothing is sent or computed for after the run,
+        // so a time-triggered run transmits N_TT = T/dt frames.
         let last = k == n_steps;
+        if !last {
+            sensors.transmit(channel, t);
+        }
+        while let Some(d) = channel.advance_until(t) {
+            dispatch(&d, &mut act, &mut pool, seq, &mut sensors);
+        }
+        let reference: Option<Reference> = cfg.reference.as_ref().map(|r| r.eval(t));
         // 2. controller
         if !last {
-            let (q, qd, xo, xod) = plant.split(&y);
-            let m = Measurement {
-                t,
-                q,
-                qd,
-                xo,
-                xod,
-                wrench: &f_meas,
-            };
+            let m = sensors.measurement(t);
             if let Err(e) = ctrl.update(&m, reference.as_ref(), &mut xc, period, &mut tau_cmd) {
                 error = Some(e);
                 break;
@@ -325,8 +339,8 @@ pub fn run(
             channel.send(
                 t,
                 Frame {
-                    src: 0,
-                    dst: Some(1),
+                    src: CONTROLLER_NODE,
+                    dst: Some(ACTUATOR_NODE),
                     seq,
                     stamp: t,
                     payload_bits: bits,
@@ -341,7 +355,7 @@ pub fn run(
         }
         // 5. latch deliveries due now
         while let Some(d) = channel.advance_until(t) {
-            act.deliver(&d, &mut pool, seq);
+            dispatch(&d, &mut act, &mut pool, seq, &mut sensors);
         }
         // 6. record
         if k % record_every == 0 {
@@ -379,7 +393,7 @@ pub fn run(
                         break Err(e);
                     }
                     tc = td;
-                    act.deliver(&d, &mut pool, seq);
+                    dispatch(&d, &mut act, &mut pool, seq, &mut sensors);
                 }
                 None => break rk.integrate(plant, tc, t1, &mut y, &act.tau),
             }
@@ -390,6 +404,9 @@ pub fn run(
         }
     }
     comm.applied = act.applied;
+    comm.sensor_frames = sensors.sent;
+    comm.sensor_applied = sensors.applied;
+    comm.sensor_payload_bits = sensors.payload_bits();
     comm.stale = act.stale;
     comm.min_inter_event = if min_iet.is_finite() { min_iet } else { 0.0 };
     let summary = Summary::new(
@@ -401,6 +418,21 @@ pub fn run(
         error.as_ref(),
     );
     Ok((RunOutput { trace, summary }, comm))
+}
+
+/// Route a delivery: frames for the controller node are sensor snapshots, the rest commands.
+fn dispatch(
+    d: &Delivery,
+    act: &mut Actuator,
+    pool: &mut CommandPool,
+    newest_sent: u64,
+    sensors: &mut Sensors,
+) {
+    if d.frame.dst == Some(CONTROLLER_NODE) {
+        sensors.deliver(d);
+    } else {
+        act.deliver(d, pool, newest_sent);
+    }
 }
 
 /// What goes into one trace row besides the plant state.

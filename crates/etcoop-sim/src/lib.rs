@@ -16,6 +16,7 @@ pub mod integrator;
 pub mod metrics;
 pub mod plant;
 pub mod reference;
+pub mod sensors;
 pub mod summary;
 pub mod trace;
 pub mod triggers;

@@ -61,6 +61,12 @@ pub struct Communication {
     pub min_inter_event_s: f64,
     /// Payload bits per control frame.
     pub payload_bits: u32,
+    /// Sensor frames sent over the network (0 with the ideal sensor link).
+    pub sensor_frames: u64,
+    /// Sensor frames the controller used.
+    pub sensor_applied: u64,
+    /// Payload bits per sensor frame.
+    pub sensor_payload_bits: u32,
 }
 
 impl Summary {

@@ -112,3 +112,57 @@ fn wlan_drop_040_triggers_more() {
     let (n0, n4) = (n("0.0"), n("0.4"));
     assert!(n4 > n0, "N at 0.4 = {n4}, at 0 = {n0}");
 }
+
+/// Sensor→controller over the network: on an ideal channel the run is identical to the ideal
+/// sensor link, and one sensor frame per control instant is sent and used.
+#[test]
+fn networked_sensors_on_an_ideal_channel_change_nothing() {
+    let (a, _) = run("paper", &["duration=1.0"]);
+    let (b, cb) = run("paper", &["duration=1.0", "sensors.link=network"]);
+    assert_eq!(a.trace, b.trace);
+    assert_eq!(cb.sensor_frames, 100);
+    assert_eq!(cb.sensor_applied, 100);
+}
+
+/// With a 15 ms sensor delay the controller acts on old snapshots: the run differs from the
+/// ideal one, and the snapshot in use is never newer than the delay allows.
+#[test]
+fn delayed_sensor_frames_are_used_when_they_arrive() {
+    let base = [
+        "duration=1.0",
+        "controller={kind=\"gravity-compensation\"}",
+        "disturbance.kind=none",
+        "trigger={kind=\"tt\"}",
+    ];
+    let (a, _) = run("paper", &base);
+    let mut with = base.to_vec();
+    with.extend([
+        "sensors.link=network",
+        "network={kind=\"delay\",delay=0.015}",
+    ]);
+    let (b, cb) = run("paper", &with);
+    assert!(!b.summary.diverged, "{:?}", b.summary.divergence_reason);
+    assert_ne!(a.trace, b.trace);
+    // Snapshots sent at 0 … 0.99 s; those sent after 0.985 s arrive after the end.
+    assert_eq!(cb.sensor_frames, 100);
+    assert_eq!(cb.sensor_applied, 99);
+}
+
+/// Sensor noise is seeded: the same seed gives the same run, another seed another one.
+#[test]
+fn sensor_noise_is_seeded() {
+    let noisy = [
+        "duration=0.5",
+        "sensors.noise.q=1e-4",
+        "sensors.noise.wrench=0.1",
+    ];
+    let (a, _) = run("paper", &noisy);
+    let (b, _) = run("paper", &noisy);
+    assert_eq!(a.trace, b.trace);
+    let mut other = noisy.to_vec();
+    other.push("seed=2");
+    let (c, _) = run("paper", &other);
+    assert_ne!(a.trace, c.trace);
+    let (clean, _) = run("paper", &["duration=0.5"]);
+    assert_ne!(a.trace, clean.trace);
+}
