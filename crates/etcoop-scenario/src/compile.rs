@@ -2,7 +2,9 @@
 use crate::error::ScenarioError;
 use crate::spec::{ControllerSpec, Evaluation, ScenarioSpec, TriggerSpec};
 use etcoop_model::{ArmModel, Grasp, Link, ModelError, ObjectModel, SystemModel};
-use etcoop_sim::controllers::backstepping::{Backstepping, BacksteppingParams, Variant};
+use etcoop_sim::controllers::backstepping::{
+    Backstepping, BacksteppingParams, InitialEstimate, RegressorKind, Variant,
+};
 use etcoop_sim::controllers::gravity_compensation::GravityCompensation;
 use etcoop_sim::controllers::passive::Passive;
 use etcoop_sim::controllers::Controller;
@@ -268,6 +270,18 @@ fn check_backstepping(p: &BacksteppingParams) -> Result<(), ScenarioError> {
         }
     }
     positive("controller.delta", p.delta)?;
+    if p.regressor == RegressorKind::Cooperative
+        && p.initial_estimate == InitialEstimate::Zero
+        && p.adaptation.bound < 1.0
+    {
+        return Err(field(
+            f("adaptation.bound"),
+            format!(
+                "must be >= 1 with initial_estimate = \"zero\" (the projection band [(1 - b), (1 + b)] x belief must contain 0), got {}",
+                p.adaptation.bound
+            ),
+        ));
+    }
     if !p.model_error.is_finite() || p.model_error <= -1.0 {
         return Err(field(
             f("model_error"),

@@ -158,19 +158,19 @@ impl Controller for AdaptiveCtrl {
         let xr_dd = v3(r.a) - lam.component_mul(&(xod - vd));
         let s = xod - xr_d;
         // Reference joint motion.
-        self.os.eta_mul(xr_d, &mut self.qd_r);
-        self.os.eta_mul(xr_dd, &mut self.qdd_r);
-        self.os.eta_dot_mul(xr_d, m.xod, &mut self.tmp);
-        for j in 0..nj {
-            self.qdd_r[j] += self.tmp[j];
-        }
+        self.os.reference_motion(
+            xr_d,
+            xr_dd,
+            m.xod,
+            &mut self.qd_r,
+            &mut self.qdd_r,
+            &mut self.tmp,
+        );
         // Φ Λ̂.
         let th_off = k3;
         let nt = self.theta0.len();
         self.os.regressor(&self.qd_r, &self.qdd_r, xr_dd);
-        for (j, t) in tau.iter_mut().enumerate().take(nj) {
-            *t = (0..nt).map(|c| self.os.phi[(j, c)] * x[th_off + c]).sum();
-        }
+        self.os.phi_times(&x[th_off..th_off + nt], &mut tau[..nj]);
         // − (ηᵀ)⁺ (K s).
         let ks = v3(p.k).component_mul(&s);
         self.os.eta_t_pinv_mul(ks, &mut self.tmp);
@@ -197,23 +197,18 @@ impl Controller for AdaptiveCtrl {
         }
         self.sig.internal_force_error = ef;
         self.sig.internal_map.copy_from(&self.os.internal_map);
-        // Adaptation Λ̂̇ = −Γ Φᵀ η s / (1 + ‖Φ‖²‖η‖²), projected.
+        // Adaptation Λ̂̇ = −Γ Φᵀ η s / (1 + ‖Φ‖²‖η‖²), projected around the belief Λ0.
         if p.gamma > 0.0 {
-            let norm = if p.normalised {
-                1.0 + self.os.phi.norm_squared() * self.os.rd.eta.norm_squared()
-            } else {
-                1.0
-            };
-            for c in 0..nt {
-                self.grad[c] = (0..nj)
-                    .map(|j| self.os.phi[(j, c)] * self.sig.eta_e3[j])
-                    .sum();
-            }
-            for c in 0..nt {
-                let t0 = self.theta0[c].abs();
-                let th = x[th_off + c] - dt * p.gamma * self.grad[c] / norm;
-                x[th_off + c] = th.clamp((1.0 - p.bound) * t0, (1.0 + p.bound) * t0);
-            }
+            self.os.adapt_cooperative(
+                &mut x[th_off..th_off + nt],
+                &self.theta0,
+                &self.sig.eta_e3,
+                p.gamma,
+                p.normalised,
+                p.bound,
+                dt,
+                &mut self.grad,
+            );
         }
         Ok(())
     }

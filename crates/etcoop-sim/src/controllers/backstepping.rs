@@ -158,6 +158,8 @@ pub struct Backstepping {
     pub p: BacksteppingParams,
     os: ObjectSpace,
     theta0: Vec<f64>,
+    /// Belief parameters: the centre of the projection band (cooperative regressor).
+    belief_params: Vec<f64>,
     sig: TriggerSignals,
     qd_r: Vec<f64>,
     qdd_r: Vec<f64>,
@@ -195,6 +197,7 @@ impl Backstepping {
             variant,
             p,
             grad: vec![0.0; theta0.len()],
+            belief_params: os.belief_parameters(),
             theta0,
             os,
             sig,
@@ -290,22 +293,20 @@ impl Controller for Backstepping {
         };
         let e3 = xod - alpha2;
         // Reference joint motion.
-        self.os.eta_mul(alpha2, &mut self.qd_r);
-        self.os.eta_mul(alpha2_dot, &mut self.qdd_r);
-        self.os.eta_dot_mul(alpha2, m.xod, &mut self.tmp);
-        for j in 0..nj {
-            self.qdd_r[j] += self.tmp[j];
-        }
+        self.os.reference_motion(
+            alpha2,
+            alpha2_dot,
+            m.xod,
+            &mut self.qd_r,
+            &mut self.qdd_r,
+            &mut self.tmp,
+        );
         let th_off = 3 + k3;
         // Φ Λ̂ and ‖Φ‖².
         let phi_norm2 = match p.regressor {
             RegressorKind::Cooperative => {
                 self.os.regressor(&self.qd_r, &self.qdd_r, alpha2_dot);
-                for j in 0..nj {
-                    tau[j] = (0..self.n_theta())
-                        .map(|c| self.os.phi[(j, c)] * x[th_off + c])
-                        .sum();
-                }
+                self.os.phi_times(&x[th_off..], &mut tau[..nj]);
                 self.os.phi.norm_squared() * p.phi_norm_scale * p.phi_norm_scale
             }
             RegressorKind::Lumped => {
@@ -369,33 +370,28 @@ impl Controller for Backstepping {
         // Adaptation Λ̂̇ = −Ω Φᵀ η e3 / (1 + ‖Φ‖²‖η‖²), projected.
         let a = &p.adaptation;
         if a.gain > 0.0 {
-            let nt = self.n_theta();
-            let eta_n2 = self.os.rd.eta.norm_squared();
-            let norm = if a.normalised {
-                1.0 + phi_norm2 * eta_n2
-            } else {
-                1.0
-            };
             match p.regressor {
-                RegressorKind::Cooperative => {
-                    for c in 0..nt {
-                        self.grad[c] = (0..nj)
-                            .map(|j| self.os.phi[(j, c)] * self.sig.eta_e3[j])
-                            .sum();
+                RegressorKind::Cooperative => self.os.adapt_cooperative(
+                    &mut x[th_off..],
+                    &self.belief_params,
+                    &self.sig.eta_e3,
+                    a.gain,
+                    a.normalised,
+                    a.bound,
+                    dt,
+                    &mut self.grad,
+                ),
+                RegressorKind::Lumped => {
+                    let norm = if a.normalised {
+                        1.0 + self.os.rd.eta.norm_squared()
+                    } else {
+                        1.0
+                    };
+                    for c in 0..nj {
+                        let th = x[th_off + c] - dt * a.gain * self.sig.eta_e3[c] / norm;
+                        x[th_off + c] = th.clamp(-a.bound, a.bound);
                     }
                 }
-                RegressorKind::Lumped => self.grad.copy_from_slice(&self.sig.eta_e3),
-            }
-            for c in 0..nt {
-                let mut th = x[th_off + c] - dt * a.gain * self.grad[c] / norm;
-                match p.regressor {
-                    RegressorKind::Cooperative => {
-                        let t0 = self.theta0[c].abs();
-                        th = th.clamp((1.0 - a.bound) * t0, (1.0 + a.bound) * t0);
-                    }
-                    RegressorKind::Lumped => th = th.clamp(-a.bound, a.bound),
-                }
-                x[th_off + c] = th;
             }
         }
         // ζ̇ = E.

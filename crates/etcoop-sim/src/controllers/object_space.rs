@@ -249,6 +249,63 @@ impl ObjectSpace {
         }
     }
 
+    /// Reference joint motion for an object-space reference velocity `v` and acceleration `a`:
+    /// `q̇_r = η v`, `q̈_r = η a + η̇ v` (`tmp`: Σn scratch).
+    pub fn reference_motion(
+        &mut self,
+        v: Vector3<f64>,
+        a: Vector3<f64>,
+        xod: [f64; 3],
+        qd_r: &mut [f64],
+        qdd_r: &mut [f64],
+        tmp: &mut [f64],
+    ) {
+        self.eta_mul(v, qd_r);
+        self.eta_mul(a, qdd_r);
+        self.eta_dot_mul(v, xod, tmp);
+        for (q, t) in qdd_r.iter_mut().zip(tmp.iter()) {
+            *q += t;
+        }
+    }
+
+    /// `τ = Φ Λ̂` into `tau` (Σn) with the last regressor.
+    pub fn phi_times(&self, theta: &[f64], tau: &mut [f64]) {
+        for (j, t) in tau.iter_mut().enumerate() {
+            *t = (0..theta.len()).map(|c| self.phi[(j, c)] * theta[c]).sum();
+        }
+    }
+
+    /// One step of the projected gradient law of the cooperative regressor,
+    /// `Λ̂ ← Π(Λ̂ − dt Γ Φᵀ w / (1 + ν‖Φ‖²‖η‖²))` with ν = 1 when `normalised`, where `w` is the
+    /// joint-space error direction (`η e3` or `η s`), and Π clamps each parameter to the band
+    /// `[(1 − b)|Λ_b|, (1 + b)|Λ_b|]` around the belief parameters `Λ_b`. `grad`: p scratch.
+    #[allow(clippy::too_many_arguments)]
+    pub fn adapt_cooperative(
+        &self,
+        theta: &mut [f64],
+        belief: &[f64],
+        w: &[f64],
+        gain: f64,
+        normalised: bool,
+        bound: f64,
+        dt: f64,
+        grad: &mut [f64],
+    ) {
+        let norm = if normalised {
+            1.0 + self.phi.norm_squared() * self.rd.eta.norm_squared()
+        } else {
+            1.0
+        };
+        for (c, g) in grad.iter_mut().enumerate() {
+            *g = (0..w.len()).map(|j| self.phi[(j, c)] * w[j]).sum();
+        }
+        for c in 0..theta.len() {
+            let b = belief[c].abs();
+            theta[c] =
+                (theta[c] - dt * gain * grad[c] / norm).clamp((1.0 - bound) * b, (1.0 + bound) * b);
+        }
+    }
+
     /// `Jᵀ v` per arm for a stacked wrench `v` (3k) into `out` (Σn).
     pub fn jt_mul(&self, v: &[f64], out: &mut [f64]) {
         let mut o = 0;
