@@ -4,24 +4,29 @@
 use nalgebra::{DMatrix, DVector};
 
 /// In-place Cholesky factorisation of the leading `n×n` block of `a` (lower triangle, `A = L Lᵀ`).
-/// Returns `Err((row, pivot))` if a pivot is not positive (or not finite).
+/// Returns `Err((row, pivot))` if a pivot is not positive (or not finite). Works on the
+/// column-major storage directly (element `(i, k)` at `i + k·rows`).
 pub fn cholesky_in_place(a: &mut DMatrix<f64>, n: usize) -> Result<(), (usize, f64)> {
+    let m = a.nrows();
+    let s = a.as_mut_slice();
     for j in 0..n {
-        let mut d = a[(j, j)];
+        let mut d = s[j + j * m];
         for k in 0..j {
-            d -= a[(j, k)] * a[(j, k)];
+            let v = s[j + k * m];
+            d -= v * v;
         }
         if d.is_nan() || d <= 0.0 || !d.is_finite() {
             return Err((j, d));
         }
         let d = d.sqrt();
-        a[(j, j)] = d;
+        s[j + j * m] = d;
+        let inv = 1.0 / d;
         for i in (j + 1)..n {
-            let mut s = a[(i, j)];
+            let mut v = s[i + j * m];
             for k in 0..j {
-                s -= a[(i, k)] * a[(j, k)];
+                v -= s[i + k * m] * s[j + k * m];
             }
-            a[(i, j)] = s / d;
+            s[i + j * m] = v * inv;
         }
     }
     Ok(())
@@ -29,19 +34,26 @@ pub fn cholesky_in_place(a: &mut DMatrix<f64>, n: usize) -> Result<(), (usize, f
 
 /// Solve `L Lᵀ x = b` in place (`b` becomes `x`), with `l` from [`cholesky_in_place`].
 pub fn cholesky_solve_in_place(l: &DMatrix<f64>, n: usize, b: &mut [f64]) {
-    for i in 0..n {
-        let mut s = b[i];
-        for k in 0..i {
-            s -= l[(i, k)] * b[k];
+    let m = l.nrows();
+    let s = l.as_slice();
+    let b = &mut b[..n];
+    // Forward: L y = b, column-oriented (column k of L is contiguous).
+    for k in 0..n {
+        let col = &s[k * m..k * m + n];
+        let yk = b[k] / col[k];
+        b[k] = yk;
+        for i in (k + 1)..n {
+            b[i] -= col[i] * yk;
         }
-        b[i] = s / l[(i, i)];
     }
+    // Backward: Lᵀ x = y, row i of Lᵀ is column i of L.
     for i in (0..n).rev() {
-        let mut s = b[i];
+        let col = &s[i * m..i * m + n];
+        let mut v = b[i];
         for k in (i + 1)..n {
-            s -= l[(k, i)] * b[k];
+            v -= col[k] * b[k];
         }
-        b[i] = s / l[(i, i)];
+        b[i] = v / col[i];
     }
 }
 

@@ -35,6 +35,8 @@ pub fn closed_chain_dynamics(
     let mo = sys.object.mass_diag();
     let go = sys.object.gravity_wrench(sys.gravity);
     arm_terms(sys, ws, q, qd, xo, xod);
+    let nk = 3 * k;
+    ws.a.fill(0.0);
     let mut off = 0;
     for i in 0..k {
         let n = sys.arms[i].dof();
@@ -53,38 +55,34 @@ pub fn closed_chain_dynamics(
             y[j] = tau[off + j] - tau_d[off + j] - d.bias[j];
         }
         cholesky_solve_in_place(l, n, y);
-        // X = M⁻¹ Jᵀ, column by column.
-        let x = &mut ws.minv_jt[i];
-        let col = &mut ws.tmp[i];
+        // X = M⁻¹ Jᵀ, column by column (slices of the column-major storage: J(r, j) = js[r + 3j],
+        // X(j, c) = xs[j + n c]).
+        let js = d.jac.as_slice();
+        let xs = ws.minv_jt[i].as_mut_slice();
         for c in 0..3 {
+            let col = &mut xs[c * n..(c + 1) * n];
             for j in 0..n {
-                col[j] = d.jac[(c, j)];
+                col[j] = js[c + 3 * j];
             }
             cholesky_solve_in_place(l, n, col);
-            for j in 0..n {
-                x[(j, c)] = col[j];
-            }
         }
-        // Block A_ii = J X (off-diagonal arm blocks start at zero), rhs_i = J y + J̇q̇ − Ẇᵀẋ_o + K_d ε̇ + K_p ε.
-        for c in 0..3 * k {
+        // Block A_ii = J X, rhs_i = J y + J̇q̇ − Ẇᵀẋ_o + K_d ε̇ + K_p ε.
+        let a = ws.a.as_mut_slice();
+        for c in 0..3 {
+            let xc = &xs[c * n..(c + 1) * n];
             for r in 0..3 {
-                ws.a[(3 * i + r, c)] = 0.0;
-            }
-        }
-        for r in 0..3 {
-            for c in 0..3 {
                 let mut s = 0.0;
                 for j in 0..n {
-                    s += d.jac[(r, j)] * x[(j, c)];
+                    s += js[r + 3 * j] * xc[j];
                 }
-                ws.a[(3 * i + r, 3 * i + c)] = s;
+                a[(3 * i + r) + nk * (3 * i + c)] = s;
             }
         }
         let gb = grasp_bias(xo, xod, &sys.grasps[i]);
         for r in 0..3 {
             let mut s = 0.0;
             for j in 0..n {
-                s += d.jac[(r, j)] * y[j];
+                s += js[r + 3 * j] * y[j];
             }
             ws.wrench[3 * i + r] = s + d.jdot_qd[r] - gb[r]
                 + sys.baumgarte_kd * ws.eps_dot[3 * i + r]
@@ -93,30 +91,30 @@ pub fn closed_chain_dynamics(
         off += n;
     }
     // Object coupling: A_ij += W_iᵀ M_o⁻¹ W_j ; rhs_i += W_iᵀ M_o⁻¹ G_o.
+    let inv_mo = [1.0 / mo[0], 1.0 / mo[1], 1.0 / mo[2]];
+    let a = ws.a.as_mut_slice();
     for i in 0..k {
         let wi = ws.wt[i];
         for r in 0..3 {
             let mut s = 0.0;
             for c in 0..3 {
-                s += wi[r][c] * go[c] / mo[c];
+                s += wi[r][c] * go[c] * inv_mo[c];
             }
             ws.wrench[3 * i + r] += s;
         }
         for j in 0..k {
             let wj = ws.wt[j];
-            for r in 0..3 {
-                for c in 0..3 {
+            for c in 0..3 {
+                for r in 0..3 {
                     // (W_iᵀ M_o⁻¹ W_j)_{rc} = Σ_l W_iᵀ[r][l] W_jᵀ[c][l] / m_l
-                    let mut s = 0.0;
-                    for l in 0..3 {
-                        s += wi[r][l] * wj[c][l] / mo[l];
-                    }
-                    ws.a[(3 * i + r, 3 * j + c)] += s;
+                    let s = wi[r][0] * wj[c][0] * inv_mo[0]
+                        + wi[r][1] * wj[c][1] * inv_mo[1]
+                        + wi[r][2] * wj[c][2] * inv_mo[2];
+                    a[(3 * i + r) + nk * (3 * j + c)] += s;
                 }
             }
         }
     }
-    let nk = 3 * k;
     cholesky_in_place(&mut ws.a, nk).map_err(|(row, pivot)| ModelError::NotPositiveDefinite {
         what: "closed-chain constraint matrix J M⁻¹ Jᵀ + Wᵀ M_o⁻¹ W",
         row,
@@ -141,11 +139,11 @@ pub fn closed_chain_dynamics(
     let mut off = 0;
     for i in 0..k {
         let n = sys.arms[i].dof();
-        let x = &ws.minv_jt[i];
+        let xs = ws.minv_jt[i].as_slice();
         for j in 0..n {
             let mut s = ws.y[i][j];
             for c in 0..3 {
-                s -= x[(j, c)] * ws.wrench[3 * i + c];
+                s -= xs[j + n * c] * ws.wrench[3 * i + c];
             }
             ws.qdd[off + j] = s;
         }

@@ -7,26 +7,29 @@
 //! `ṙ = Σ_{i≤j} q̇_i perp(r − p_i)`. All in world coordinates. O(n) for positions, O(n²) for the
 //! point velocities (n is small).
 use crate::arm::{ArmData, ArmModel};
-use crate::{perp, rot};
+use crate::perp;
 
 /// Fill `data.theta`, `joint_pos`, `com_pos`, `tool_pose` from `q` (n).
 pub fn forward_kinematics(model: &ArmModel, data: &mut ArmData, q: &[f64]) {
     let n = model.dof();
     let mut th = model.base_angle;
     let mut p = model.base;
+    let (mut s, mut co) = (0.0, 1.0);
     for j in 0..n {
         let l = &model.links[j];
         th += l.offset + q[j];
+        // One sin/cos per link serves the centre of mass, the next joint and the tool.
+        (s, co) = th.sin_cos();
         data.theta[j] = th;
         data.joint_pos[j] = p;
-        let c = rot(th, l.com);
+        let c = [co * l.com[0] - s * l.com[1], s * l.com[0] + co * l.com[1]];
         data.com_pos[j] = [p[0] + c[0], p[1] + c[1]];
         if j + 1 < n {
-            let (s, co) = th.sin_cos();
             p = [p[0] + l.length * co, p[1] + l.length * s];
         }
     }
-    let t = rot(th, model.tool_offset);
+    let to = model.tool_offset;
+    let t = [co * to[0] - s * to[1], s * to[0] + co * to[1]];
     let pn = data.joint_pos[n - 1];
     data.tool_pose = [pn[0] + t[0], pn[1] + t[1], th + model.tool_angle];
 }
