@@ -262,7 +262,7 @@ pub fn run(
     let mut seq: u64 = 0;
     let mut last_tx: Option<f64> = None;
     let mut min_iet = f64::INFINITY;
-    let mut sent_since_row = false;
+    let mut sent_since_row: u32 = 0;
 
     for k in 0..=n_steps {
         let t = k as f64 * period;
@@ -351,7 +351,7 @@ pub fn run(
                 min_iet = min_iet.min(t - tl);
             }
             last_tx = Some(t);
-            sent_since_row = true;
+            sent_since_row += 1;
         }
         // 5. latch deliveries due now
         while let Some(d) = channel.advance_until(t) {
@@ -377,7 +377,7 @@ pub fn run(
             fill_row(&mut row, plant, &y, &rec);
             trace.push_row(&row);
             samples += 1;
-            sent_since_row = false;
+            sent_since_row = 0;
         }
         if k == n_steps {
             break;
@@ -441,7 +441,8 @@ struct Record<'a> {
     r: Option<&'a Reference>,
     tau: &'a [f64],
     f_int: &'a [f64],
-    sent: bool,
+    /// Transmissions since the previous row (more than 1 only with continuous evaluation).
+    sent: u32,
     held: Option<u64>,
     sig: Option<(f64, f64)>,
 }
@@ -475,7 +476,7 @@ fn fill_row(row: &mut [f64], plant: &Plant, y: &[f64], rec: &Record) {
         .chain(rec.f_int)
         .for_each(|v| put(*v));
     put(plant.constraint_residual());
-    put(if rec.sent { 1.0 } else { 0.0 });
+    put(rec.sent as f64);
     put(rec.held.map(|s| s as f64).unwrap_or(0.0));
     if let Some((v, d)) = rec.sig {
         put(v);

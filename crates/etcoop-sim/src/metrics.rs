@@ -3,7 +3,7 @@
 //!   applied joint torque;
 //! - max |error| after a transient window `t ≥ t_w`;
 //! - RMS of the internal wrench error `F_I − F_Id` (force components, both arms) after `t_w`;
-//! - transmissions N (rows with `sent = 1`), `N_TT = T/dt`, bandwidth saving `1 − N/N_TT`,
+//! - transmissions N (the sum of the `sent` column), `N_TT = T/dt`, bandwidth saving `1 − N/N_TT`,
 //!   bits per second `N·bits/T`;
 //! - inter-event times (differences of the transmission instants): min, mean, max and a
 //!   histogram;
@@ -96,7 +96,10 @@ pub fn compute(trace: &Trace, dt: f64, window: f64, bits: u32, hist_bins: usize)
     let sent = trace.col_index("sent");
     m.iav_torque = vec![0.0; tau.len()];
     let (mut fi2, mut fi2_w, mut nw, mut nfi) = (0.0, 0.0, 0usize, 0usize);
+    // Rows with a transmission (inter-event times are at row resolution) and the count of
+    // transmissions (a row may carry several with continuous evaluation).
     let mut tx_times = Vec::new();
+    let mut n_tx = 0u64;
     for r in 0..n {
         let row = trace.row(r);
         let t = row[0];
@@ -121,6 +124,7 @@ pub fn compute(trace: &Trace, dt: f64, window: f64, bits: u32, hist_bins: usize)
         if let Some(i) = sent {
             if row[i] > 0.5 {
                 tx_times.push(t);
+                n_tx += row[i].round() as u64;
             }
         }
     }
@@ -134,7 +138,7 @@ pub fn compute(trace: &Trace, dt: f64, window: f64, bits: u32, hist_bins: usize)
     } else {
         0.0
     };
-    m.transmissions = tx_times.len() as u64;
+    m.transmissions = n_tx;
     m.transmissions_tt = (t_end / dt).round() as u64;
     m.bandwidth_saving = if m.transmissions_tt > 0 {
         1.0 - m.transmissions as f64 / m.transmissions_tt as f64
