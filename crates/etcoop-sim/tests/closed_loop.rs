@@ -145,8 +145,8 @@ fn time_triggered_sends_every_sample() {
 }
 
 /// The default preset meets the targets: max |e_px|, |e_pz| ≤ 1 mm and |e_φ| ≤ 1 mrad
-/// after 2 s, internal-force RMS after 2 s ≤ 1 N, saving ≥ 60 % (measured 0.82 mm, 0.11 mm,
-/// 0.80 mrad, 0.05 N, N = 222 → 64.6 %).
+/// after 2 s, internal-force RMS after 2 s ≤ 1 N, saving ≥ 60 % (measured 0.83 mm, 0.095 mm,
+/// 0.80 mrad, 0.05 N, N = 227 → 63.9 %).
 #[test]
 fn proposed_default_meets_targets() {
     let (out, _) = run(&[]);
@@ -194,10 +194,10 @@ fn continuous_evaluation_has_positive_min_inter_event_time() {
 
 /// Remark 4: larger ξ gives fewer transmissions and larger errors. Checked as stated over
 /// ξ ∈ {0.1, 0.3, 0.5, 0.7, 0.9} on the default preset. Our reconstruction disagrees (measured
-/// N = 222, 204, 213, 224, 212; IAV(e_px) = 5.82, 5.85, 5.84, 6.01, 5.83 mm·s): the
+/// N = 227, 210, 213, 211, 212; IAV(e_px) = 5.80, 5.84, 5.84, 5.89, 5.82 mm·s): the
 /// internal-force companion and the closed-loop feedback of fewer early transmissions dominate.
 #[test]
-#[ignore = "reconstruction disagrees with Remark 4: N = 222, 204, 213, 224, 212 for ξ = 0.1 … 0.9 (not monotone)"]
+#[ignore = "reconstruction disagrees with Remark 4: N = 227, 210, 213, 211, 212 for ξ = 0.1 … 0.9 (not monotone)"]
 fn larger_xi_fewer_transmissions_larger_errors() {
     let mut prev: Option<(u64, f64)> = None;
     for xi in ["0.1", "0.3", "0.5", "0.7", "0.9"] {

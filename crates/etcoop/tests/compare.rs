@@ -208,13 +208,13 @@ fn claim_iav_case3() {
 }
 
 #[test]
-#[ignore = "reconstruction disagrees: N = 222 (proposed) vs 185 (ET-AB)"]
+#[ignore = "reconstruction disagrees: N = 227 (proposed) vs 189 (ET-AB)"]
 fn claim_fewer_transmissions_than_et_ab() {
     assert_claim("n-et-ab");
 }
 
 #[test]
-#[ignore = "reconstruction disagrees: N = 222 (proposed) vs 209 (ET-AUAB)"]
+#[ignore = "reconstruction disagrees: N = 227 (proposed) vs 207 (ET-AUAB)"]
 fn claim_fewer_transmissions_than_et_auab() {
     assert_claim("n-et-auab");
 }
