@@ -166,3 +166,35 @@ fn sensor_noise_is_seeded() {
     let (clean, _) = run("paper", &["duration=0.5"]);
     assert_ne!(a.trace, clean.trace);
 }
+
+/// The Fig 10 observation holds when a drop really costs the frame: with the MAC retry limit
+/// lowered to 1 (a frame is lost with probability 0.4² = 0.16 at `loss_prob = 0.4`) the proposed
+/// law stays stable and triggers more often than without loss. Measured over 10 seeds
+/// (docs/network.md): N = 211.6 ± 3.2 at 0 and 263.7 ± 8.7 at 0.4, none diverged. Here: seeds 1–3.
+#[test]
+fn wlan_drop_040_triggers_more_when_frames_are_lost() {
+    let n = |p: &str| -> f64 {
+        (1..=3)
+            .map(|s| {
+                let (out, comm) = run(
+                    "paper-wlan",
+                    &[
+                        "network.retry_limit=1",
+                        &format!("network.loss_prob={p}"),
+                        &format!("seed={s}"),
+                    ],
+                );
+                assert!(
+                    !out.summary.diverged,
+                    "p = {p}, seed {s}: {:?}",
+                    out.summary.divergence_reason
+                );
+                comm.transmissions as f64
+            })
+            .sum::<f64>()
+            / 3.0
+    };
+    let (n0, n4) = (n("0.0"), n("0.4"));
+    println!("retry limit 1: N = {n0} at loss 0, {n4} at loss 0.4");
+    assert!(n4 > n0, "N at 0.4 = {n4}, at 0 = {n0}");
+}
