@@ -195,6 +195,26 @@ pub fn compile(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
         positive(n, v)?;
     }
     check_controller(&spec.controller)?;
+    let force = match &spec.controller {
+        ControllerSpec::Ab(p) | ControllerSpec::Auab(p) | ControllerSpec::Proposed(p) => {
+            Some(&p.force)
+        }
+        ControllerSpec::EtSmc(p) => Some(&p.force),
+        ControllerSpec::EtAc(p) => Some(&p.force),
+        _ => None,
+    };
+    if let Some(f) = force {
+        let k3 = 3 * model.n_arms();
+        if !f.desired.is_empty() && f.desired.len() != k3 {
+            return Err(field(
+                "controller.force.desired",
+                format!(
+                    "needs {k3} values (3 per arm) or none, got {}",
+                    f.desired.len()
+                ),
+            ));
+        }
+    }
     check_trigger(&spec.trigger)?;
     let n = &spec.sensors.noise;
     for (name, v) in [
@@ -235,133 +255,94 @@ pub fn compile(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
     })
 }
 
+/// `controller.<name>[i]` must be finite and ≥ 0 (or > 0 with `strict`).
+fn gains(name: &str, vs: &[f64], strict: bool) -> Result<(), ScenarioError> {
+    for (i, v) in vs.iter().enumerate() {
+        if !v.is_finite() || *v < 0.0 || (strict && *v == 0.0) {
+            let what = if strict { "positive" } else { "non-negative" };
+            let path = if vs.len() == 1 {
+                format!("controller.{name}")
+            } else {
+                format!("controller.{name}[{i}]")
+            };
+            return Err(field(path, format!("must be {what} and finite, got {v}")));
+        }
+    }
+    Ok(())
+}
+
+fn check_model_error(v: f64) -> Result<(), ScenarioError> {
+    if !v.is_finite() || v <= -1.0 {
+        return Err(field(
+            "controller.model_error",
+            format!("must be finite and > -1, got {v}"),
+        ));
+    }
+    Ok(())
+}
+
+fn check_force(
+    f: &etcoop_sim::controllers::object_space::ForceLoopParams,
+) -> Result<(), ScenarioError> {
+    gains("force.kfp", &[f.kfp], false)?;
+    gains("force.kfi", &[f.kfi], false)?;
+    match f.desired.iter().position(|v| !v.is_finite()) {
+        Some(i) => Err(field(
+            format!("controller.force.desired[{i}]"),
+            format!("must be finite, got {}", f.desired[i]),
+        )),
+        None => Ok(()),
+    }
+}
+
 fn check_backstepping(p: &BacksteppingParams) -> Result<(), ScenarioError> {
-    let f = |n: &str| format!("controller.{n}");
-    for (i, v) in p.c1.iter().enumerate() {
-        if !v.is_finite() || *v < 0.0 {
-            return Err(field(
-                f(&format!("c1[{i}]")),
-                format!("must be non-negative and finite, got {v}"),
-            ));
-        }
-    }
-    for (i, v) in p.c2.iter().enumerate() {
-        if !v.is_finite() || *v <= 0.0 {
-            return Err(field(
-                f(&format!("c2[{i}]")),
-                format!("must be positive and finite, got {v}"),
-            ));
-        }
-    }
+    gains("c1", &p.c1, false)?;
+    gains("c2", &p.c2, true)?;
     for (n, v) in [
         ("c3", p.c3),
         ("kappa", p.kappa),
+        ("damping_max", p.damping_max),
         ("adaptation.gain", p.adaptation.gain),
         ("adaptation.bound", p.adaptation.bound),
-        ("force.kfp", p.force.kfp),
-        ("force.kfi", p.force.kfi),
         ("phi_norm_scale", p.phi_norm_scale),
     ] {
-        if !v.is_finite() || v < 0.0 {
-            return Err(field(
-                f(n),
-                format!("must be non-negative and finite, got {v}"),
-            ));
+        if n == "damping_max" && v == f64::INFINITY {
+            continue;
         }
+        gains(n, &[v], false)?;
     }
-    positive("controller.delta", p.delta)?;
+    gains("delta", &[p.delta], true)?;
+    check_force(&p.force)?;
     if p.regressor == RegressorKind::Cooperative
         && p.initial_estimate == InitialEstimate::Zero
         && p.adaptation.bound < 1.0
     {
         return Err(field(
-            f("adaptation.bound"),
+            "controller.adaptation.bound",
             format!(
                 "must be >= 1 with initial_estimate = \"zero\" (the projection band [(1 - b), (1 + b)] x belief must contain 0), got {}",
                 p.adaptation.bound
             ),
         ));
     }
-    if !p.model_error.is_finite() || p.model_error <= -1.0 {
-        return Err(field(
-            f("model_error"),
-            format!("must be finite and > -1, got {}", p.model_error),
-        ));
-    }
-    Ok(())
+    check_model_error(p.model_error)
 }
 
 fn check_smc(p: &etcoop_sim::controllers::sliding_mode::SmcParams) -> Result<(), ScenarioError> {
-    let f = |n: &str| format!("controller.{n}");
-    for (n, vs) in [("c", p.c), ("k", p.k)] {
-        for (i, v) in vs.iter().enumerate() {
-            if !v.is_finite() || *v < 0.0 {
-                return Err(field(
-                    f(&format!("{n}[{i}]")),
-                    format!("must be non-negative and finite, got {v}"),
-                ));
-            }
-        }
-    }
-    for (n, v) in [
-        ("beta", p.beta),
-        ("force.kfp", p.force.kfp),
-        ("force.kfi", p.force.kfi),
-    ] {
-        if !v.is_finite() || v < 0.0 {
-            return Err(field(
-                f(n),
-                format!("must be non-negative and finite, got {v}"),
-            ));
-        }
-    }
-    if !p.model_error.is_finite() || p.model_error <= -1.0 {
-        return Err(field(
-            f("model_error"),
-            format!("must be finite and > -1, got {}", p.model_error),
-        ));
-    }
-    Ok(())
+    gains("c", &p.c, false)?;
+    gains("k", &p.k, false)?;
+    gains("beta", &[p.beta], false)?;
+    check_force(&p.force)?;
+    check_model_error(p.model_error)
 }
 
 fn check_ac(p: &etcoop_sim::controllers::adaptive::AdaptiveParams) -> Result<(), ScenarioError> {
-    let f = |n: &str| format!("controller.{n}");
-    for (i, v) in p.lambda.iter().enumerate() {
-        if !v.is_finite() || *v < 0.0 {
-            return Err(field(
-                f(&format!("lambda[{i}]")),
-                format!("must be non-negative and finite, got {v}"),
-            ));
-        }
-    }
-    for (i, v) in p.k.iter().enumerate() {
-        if !v.is_finite() || *v <= 0.0 {
-            return Err(field(
-                f(&format!("k[{i}]")),
-                format!("must be positive and finite, got {v}"),
-            ));
-        }
-    }
-    for (n, v) in [
-        ("gamma", p.gamma),
-        ("bound", p.bound),
-        ("force.kfp", p.force.kfp),
-        ("force.kfi", p.force.kfi),
-    ] {
-        if !v.is_finite() || v < 0.0 {
-            return Err(field(
-                f(n),
-                format!("must be non-negative and finite, got {v}"),
-            ));
-        }
-    }
-    if !p.model_error.is_finite() || p.model_error <= -1.0 {
-        return Err(field(
-            f("model_error"),
-            format!("must be finite and > -1, got {}", p.model_error),
-        ));
-    }
-    Ok(())
+    gains("lambda", &p.lambda, false)?;
+    gains("k", &p.k, true)?;
+    gains("gamma", &[p.gamma], false)?;
+    gains("bound", &[p.bound], false)?;
+    check_force(&p.force)?;
+    check_model_error(p.model_error)
 }
 
 fn check_trigger(t: &TriggerSpec) -> Result<(), ScenarioError> {

@@ -216,3 +216,33 @@ fn larger_xi_fewer_transmissions_larger_errors() {
         prev = Some((comm.transmissions, iav));
     }
 }
+
+/// The null-space force loop tracks a non-zero desired internal wrench (a 1 N squeeze along x)
+/// without disturbing the motion: after 2 s the RMS error of every internal-wrench component is
+/// ≤ 0.1 and its largest deviation ≤ 0.3 (N or N·m; measured RMS 0.041–0.061, max 0.13–0.20: the
+/// event-triggered holds leave small steps), and the motion errors stay ≤ 1.5 mm / mrad.
+#[test]
+fn force_loop_tracks_a_squeeze() {
+    let (out, _) = run(&["controller.force.desired=[1.0, 0.0, 0.0, -1.0, 0.0, 0.0]"]);
+    assert!(!out.summary.diverged);
+    let want = [1.0, 0.0, 0.0, -1.0, 0.0, 0.0];
+    let names = ["FI1_x", "FI1_z", "FI1_m", "FI2_x", "FI2_z", "FI2_m"];
+    let t = col(&out.trace, "t");
+    for (n, w) in names.iter().zip(want) {
+        let c = col(&out.trace, n);
+        let d: Vec<f64> = c
+            .iter()
+            .zip(&t)
+            .filter(|(_, tk)| **tk >= 2.0)
+            .map(|(v, _)| v - w)
+            .collect();
+        let rms = (d.iter().map(|x| x * x).sum::<f64>() / d.len() as f64).sqrt();
+        let max = d.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        assert!(
+            rms <= 0.1 && max <= 0.3,
+            "{n}: rms {rms:.3}, max {max:.3} (want {w})"
+        );
+    }
+    let e = out.summary.metrics.unwrap().max_error_after_window;
+    assert!(e.iter().all(|v| *v <= 1.5e-3), "{e:?}");
+}
