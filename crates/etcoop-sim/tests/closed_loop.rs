@@ -21,7 +21,7 @@ fn col(t: &Trace, n: &str) -> Vec<f64> {
 /// `V̇ ≤ −D`. Sampled with a zero-order hold, the one-step decrease we require is
 /// `V_{k+1} − V_k ≤ −0.01·dt·min(D_k, D_{k+1})` for every sample with `V_k ≥ 1e-7 V_0` (below that
 /// the run sits at the 1e-12-level noise floor of the integrator and the hold, measured).
-/// Measured: the worst ratio ΔV/(dt·min D) is −0.021 (−0.45 while V ≥ 1e-5 V_0).
+/// Measured: the worst ratio ΔV/(dt·min D) is −0.72.
 #[test]
 fn lyapunov_decrease_time_triggered() {
     let (out, _) = run(&[
@@ -60,8 +60,8 @@ fn lyapunov_decrease_time_triggered() {
 /// With the Lyapunov trigger, between events `V̇ ≤ −(1 − ξ)D + ε`: outside a small ball where
 /// the floor ε dominates, V decreases; inside, it stays ultimately bounded. Checked per sample:
 /// `V_{k+1} − V_k ≤ −0.01(1 − ξ)·dt·min(D_k, D_{k+1})` whenever `V_k ≥ 1e-4` (≈ 10·ε·dt), and
-/// `V ≤ 1e-4` for t ≥ 0.5 s. Measured: worst ratio ΔV/((1 − ξ)dt·min D) = −0.50 outside the ball,
-/// max V after 0.5 s = 2.1e-5 (V_0 = 11.4). The periodic rule checks its inequality only at the
+/// `V ≤ 1e-4` for t ≥ 0.5 s. Measured: worst ratio ΔV/((1 − ξ)dt·min D) = −0.80 outside the ball,
+/// max V after 0.5 s = 2.0e-5 (V_0 = 11.4). The periodic rule checks its inequality only at the
 /// samples, so inside the ball the one-step bound is not guaranteed and is not asserted.
 #[test]
 fn lyapunov_between_events_bound() {
@@ -97,7 +97,8 @@ fn lyapunov_between_events_bound() {
 }
 
 /// A ±30 % error in the controller's belief of every mass and inertia: the adaptive laws still
-/// track (max |e| after 2 s below 2 mm / 2 mrad; measured ≈ 0.9 mm, 0.13 mm, 0.8 mrad).
+/// track (max |e| after 2 s below 2 mm / 2 mrad; measured −30 %: 0.90 mm, 0.12 mm, 0.81 mrad;
+/// +30 %: 0.84 mm, 0.17 mm, 0.80 mrad).
 #[test]
 fn model_error_thirty_percent() {
     for me in ["-0.3", "0.3"] {
@@ -194,10 +195,10 @@ fn continuous_evaluation_has_positive_min_inter_event_time() {
 
 /// Remark 4: larger ξ gives fewer transmissions and larger errors. Checked as stated over
 /// ξ ∈ {0.1, 0.3, 0.5, 0.7, 0.9} on the default preset. Our reconstruction disagrees (measured
-/// N = 227, 210, 213, 211, 212; IAV(e_px) = 5.80, 5.84, 5.84, 5.89, 5.82 mm·s): the
-/// internal-force companion and the closed-loop feedback of fewer early transmissions dominate.
+/// N = 227, 214, 209, 208, 207 — non-increasing, as claimed — but IAV(e_px) = 6.61, 6.62, 6.67,
+/// 6.60, 6.66 mm·s is not non-decreasing (the ET error is small next to the disturbance's).
 #[test]
-#[ignore = "reconstruction disagrees with Remark 4: N = 227, 210, 213, 211, 212 for ξ = 0.1 … 0.9 (not monotone)"]
+#[ignore = "reconstruction disagrees with Remark 4: IAV(e_px) = 6.61, 6.62, 6.67, 6.60, 6.66 mm·s for ξ = 0.1 … 0.9 is not non-decreasing (N = 227, 214, 209, 208, 207 is)"]
 fn larger_xi_fewer_transmissions_larger_errors() {
     let mut prev: Option<(u64, f64)> = None;
     for xi in ["0.1", "0.3", "0.5", "0.7", "0.9"] {

@@ -202,7 +202,7 @@ fn claim_iav_case2() {
 }
 
 #[test]
-#[ignore = "reconstruction disagrees: ET-SMC IAV (3.52 mm·s, 0.220 mm·s, 1.48 mrad·s) < proposed (5.82, 0.278, 2.34)"]
+#[ignore = "reconstruction disagrees: ET-SMC IAV (3.52 mm·s, 0.220 mm·s, 1.48 mrad·s) < proposed (6.61, 0.328, 2.36)"]
 fn claim_iav_case3() {
     assert_claim("iav-case3");
 }
@@ -241,7 +241,6 @@ fn claim_et_smc_error_does_not_vanish() {
 }
 
 #[test]
-#[ignore = "reconstruction disagrees: seeded drop-0.4 run diverges at t = 0.17 s; 4/5 sweep seeds diverge at p = 0.4; stable up to p = 0.2"]
 fn claim_stable_at_drop_04() {
     assert_claim("drop40-stable");
 }

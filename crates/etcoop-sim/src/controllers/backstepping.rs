@@ -144,7 +144,7 @@ impl Default for BacksteppingParams {
             sr_inverse: Some(SrInverse::default()),
             phi_norm_scale: 1.0,
             model_error: 0.0,
-            damping_max: 400.0,
+            damping_max: 100.0,
         }
     }
 }
