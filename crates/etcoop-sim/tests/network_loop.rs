@@ -89,12 +89,11 @@ fn wlan_drop_040_is_stable() {
     }
 }
 
-/// The paper's Fig 10 observation: with drop probability 0.4 the proposed law triggers more
-/// often than without loss. Over the WLAN the MAC retries turn the loss into delay and N does
-/// not rise (measured by the sweep in docs/network.md over 10 seeds: N = 211.3 ± 2.3 at 0 and
-/// 209.4 ± 5.1 at 0.4).
+/// The paper's Fig 10 observation: with drop probability 0.4 the proposed law triggers (slightly)
+/// more often than without loss. Over the WLAN with TrueTime's retry limit 5 a frame is lost only
+/// with 0.4⁶ ≈ 0.4 %; the loss is mostly delay, and N rises by a few percent (10 seeds in
+/// docs/network.md: 212.5 ± 3.1 at 0, 216.3 ± 3.7 at 0.4). Here: the mean over seeds 1–5.
 #[test]
-#[ignore = "reconstruction disagrees: over the WLAN N does not rise with loss 0.4 (211.3 vs 209.4, 10 seeds)"]
 fn wlan_drop_040_triggers_more() {
     let n = |p: &str| -> f64 {
         (1..=5)
@@ -170,7 +169,7 @@ fn sensor_noise_is_seeded() {
 /// The Fig 10 observation holds when a drop really costs the frame: with the MAC retry limit
 /// lowered to 1 (a frame is lost with probability 0.4² = 0.16 at `loss_prob = 0.4`) the proposed
 /// law stays stable and triggers more often than without loss. Measured over 10 seeds
-/// (docs/network.md): N = 211.6 ± 3.2 at 0 and 263.7 ± 8.7 at 0.4, none diverged. Here: seeds 1–3.
+/// (docs/network.md): N = 212.5 ± 3.1 at 0 and 267.5 ± 10.8 at 0.4, none diverged. Here: seeds 1–3.
 #[test]
 fn wlan_drop_040_triggers_more_when_frames_are_lost() {
     let n = |p: &str| -> f64 {
