@@ -995,6 +995,10 @@ fn get<'a>(cl: &'a Cols, n: &str) -> &'a [f64] {
 
 fn path_panel<'a>(set: &'a [Cols], title: &str) -> Panel<'a> {
     let mut p = Panel::new(title, "p_x [m]", "p_z [m]").equal_aspect(true);
+    // Controllers first, so each keeps the colour it has in the error, force and torque panels.
+    for cl in set {
+        p = p.with(Series::line(cl.label.clone(), get(cl, "px"), get(cl, "pz")));
+    }
     if let Some(f) = set.first() {
         p = p.with(Series::new(
             "desired",
@@ -1002,9 +1006,6 @@ fn path_panel<'a>(set: &'a [Cols], title: &str) -> Panel<'a> {
             get(f, "pzd"),
             Style::Dashed,
         ));
-    }
-    for cl in set {
-        p = p.with(Series::line(cl.label.clone(), get(cl, "px"), get(cl, "pz")));
     }
     p
 }
