@@ -42,7 +42,7 @@ pub const BUILTINS: &[(&str, &str, &str)] = &[
     ),
     (
         "paper-et-smc",
-        "Case 3: ET-SMC with its state-error rule (paper gains)",
+        "Case 3: ET-SMC with its state-error rule (paper gains but c = 100, see docs/theory.md)",
         include_str!("../../../scenarios/paper-et-smc.toml"),
     ),
     (
