@@ -129,20 +129,24 @@ pub struct CommStats {
     pub sensor_payload_bits: u32,
 }
 
-/// Ring of transmitted commands, indexed by sequence number (no allocation per transmission).
+/// Ring of transmitted commands, indexed by sequence number: one flat buffer of `CAP × Σn`
+/// values (no allocation per transmission).
 struct CommandPool {
-    cmds: Vec<Vec<f64>>,
+    nj: usize,
+    cmds: Vec<f64>,
 }
 
 impl CommandPool {
     const CAP: usize = 1024;
     fn new(nj: usize) -> Self {
         CommandPool {
-            cmds: vec![vec![0.0; nj]; Self::CAP],
+            nj,
+            cmds: vec![0.0; nj * Self::CAP],
         }
     }
-    fn slot(&mut self, seq: u64) -> &mut Vec<f64> {
-        &mut self.cmds[(seq as usize) % Self::CAP]
+    fn slot(&mut self, seq: u64) -> &mut [f64] {
+        let o = (seq as usize % Self::CAP) * self.nj;
+        &mut self.cmds[o..o + self.nj]
     }
 }
 

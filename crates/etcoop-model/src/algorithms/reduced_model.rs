@@ -69,7 +69,7 @@ pub fn reduced_model(
     }
     let wwt_inv = wwt
         .try_inverse()
-        .ok_or(ModelError::Unsupported("W Wᵀ is singular".into()))?;
+        .ok_or_else(|| ModelError::Unsupported("W Wᵀ is singular".into()))?;
     let go = sys.object.gravity_wrench(sys.gravity);
     let mo = sys.object.mass_diag();
     rd.mbar = Matrix3::from_diagonal(&nalgebra::Vector3::new(mo[0], mo[1], mo[2]));
