@@ -1,7 +1,7 @@
 //! # etcoop-scenario
 //!
 //! Scenario files: TOML → [`toml::Value`] → `--set` overrides ([`overrides`]) → spec structs with
-//! `deny_unknown_fields` ([`spec`], errors carry the field path) → [`compile`] (validation once,
+//! `deny_unknown_fields` ([`spec`], errors carry the field path) → [`compile()`] (validation once,
 //! at the boundary) → a [`Compiled`] scenario the simulator runs. Built-in scenarios in
 //! [`builtins`]. The format is documented in `docs/scenarios.md`.
 #![warn(missing_docs)]

@@ -164,10 +164,10 @@ pub struct RunResult {
     pub communication: Option<Communication>,
     /// Comparison metrics.
     pub metrics: Option<Metrics>,
-    /// Run summary (written to runs/<name>/summary.json).
+    /// Run summary (written to `runs/<name>/summary.json`).
     #[serde(skip)]
     pub summary: Option<Summary>,
-    /// Trace (written to runs/<name>/trace.csv; figures).
+    /// Trace (written to `runs/<name>/trace.csv`; figures).
     #[serde(skip)]
     pub trace: Option<Trace>,
 }

@@ -102,7 +102,7 @@ enum Cmd {
         no_plot: bool,
     },
     /// The paper's three-case controller comparison: writes DIR/comparison.md, comparison.json,
-    /// timing.json, figures (PNG) and runs/<name>/{trace.csv, summary.json} (docs/compare.md).
+    /// timing.json, figures (PNG) and `runs/<name>/{trace.csv, summary.json}` (docs/compare.md).
     Compare {
         /// Base scenario: built-in name (`paper`) or TOML file.
         #[arg(default_value = "paper")]

@@ -3,7 +3,7 @@
 //!
 //! | | left | right |
 //! |---|---|---|
-//! | 1 | object path in the x–z plane (equal aspect), desired path dashed if the trace has `pxd, pzd` | object pose `px, pz` [m] and `phi` [rad] vs t (desired dashed) |
+//! | 1 | object path in the x–z plane (equal aspect), desired path dashed if the trace has `pxd, pzd` | object pose `px, pz` (m) and `phi` (rad) vs t (desired dashed) |
 //! | 2 | joint angles `q{arm}_{joint}` vs t | applied torques `tau{arm}_{joint}` vs t (sample-and-hold) |
 //! | 3 | wrenches `F{arm}_x, F{arm}_z, F{arm}_m` each end-effector applies on the object | internal wrenches `FI{arm}_*` = (I − W†W)F |
 //!
