@@ -65,6 +65,14 @@ fn mat_rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
         .collect()
 }
 
+/// The 1-based `--arm` of a model, or a clear error.
+pub fn arm_of(model: &etcoop_model::SystemModel, arm: usize) -> Result<&etcoop_model::ArmModel> {
+    if arm == 0 || arm > model.n_arms() {
+        bail!("--arm {arm}: the scenario has arms 1..={}", model.n_arms());
+    }
+    Ok(&model.arms[arm - 1])
+}
+
 /// `etcoop dynamics`.
 pub fn dynamics(
     scenario: &str,
@@ -75,13 +83,7 @@ pub fn dynamics(
     sets: &[String],
 ) -> Result<()> {
     let c = etcoop_scenario::load(scenario, sets)?;
-    if arm == 0 || arm > c.model.n_arms() {
-        bail!(
-            "--arm {arm}: the scenario has arms 1..={}",
-            c.model.n_arms()
-        );
-    }
-    let a = &c.model.arms[arm - 1];
+    let a = arm_of(&c.model, arm)?;
     let n = a.dof();
     if q.len() != n {
         bail!("--q: arm {arm} has {n} joints, got {} values", q.len());

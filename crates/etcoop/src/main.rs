@@ -1,5 +1,5 @@
 //! `etcoop`: the command-line tool. See `etcoop --help` and docs/cli.md.
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -153,13 +153,7 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
             sets,
         } => {
             let c = etcoop_scenario::load(&scenario, &sets)?;
-            if arm == 0 || arm > c.model.n_arms() {
-                bail!(
-                    "--arm {arm}: the scenario has arms 1..={}",
-                    c.model.n_arms()
-                );
-            }
-            let text = etcoop_model::urdf::arm_to_urdf(&c.model.arms[arm - 1]);
+            let text = etcoop_model::urdf::arm_to_urdf(commands::arm_of(&c.model, arm)?);
             match out {
                 Some(p) => {
                     std::fs::write(&p, text).with_context(|| format!("writing {}", p.display()))?
