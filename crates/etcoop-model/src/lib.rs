@@ -9,6 +9,9 @@
 //! a twist `(v_x, v_z, ω)`. Matrices are `nalgebra::DMatrix<f64>` sized once from the model; the
 //! algorithms never allocate.
 //!
+//! The spatial model (3-D arms, 6-DOF object, task dimension 6) lives in [`spatial`], beside the
+//! planar one; [`CooperativeSystem`] holds either.
+//!
 //! Planar scalar cross product: `a × b = a_x b_z − a_z b_x`; rotation rate times a vector:
 //! `ω × r = ω·(−r_z, r_x)` (we write `perp(r) = (−r_z, r_x)`).
 
@@ -21,6 +24,7 @@ pub mod error;
 pub mod linalg;
 pub mod object;
 pub mod presets;
+pub mod spatial;
 pub mod system;
 pub mod urdf;
 
@@ -28,6 +32,47 @@ pub use arm::{ArmData, ArmModel, Elbow, Link};
 pub use error::ModelError;
 pub use object::{Grasp, ObjectModel};
 pub use system::{SystemData, SystemModel};
+
+/// A cooperative system of either kind: the task dimension is 3 (planar: `(x, z, φ)`) or 6
+/// (spatial: position and orientation).
+#[derive(Clone, Debug, PartialEq)]
+pub enum CooperativeSystem {
+    /// Planar arms in the x–z plane (theory §1–5).
+    Planar(SystemModel),
+    /// Spatial arms and a 6-DOF object (theory §12).
+    Spatial(spatial::SpatialSystem),
+}
+
+impl CooperativeSystem {
+    /// Object pose dimension: 3 (planar) or 6 (spatial).
+    pub fn task_dim(&self) -> usize {
+        match self {
+            CooperativeSystem::Planar(s) => s.task_dim(),
+            CooperativeSystem::Spatial(s) => s.task_dim(),
+        }
+    }
+    /// Number of arms.
+    pub fn n_arms(&self) -> usize {
+        match self {
+            CooperativeSystem::Planar(s) => s.n_arms(),
+            CooperativeSystem::Spatial(s) => s.n_arms(),
+        }
+    }
+    /// Joint count of each arm.
+    pub fn dofs(&self) -> Vec<usize> {
+        match self {
+            CooperativeSystem::Planar(s) => s.arms.iter().map(|a| a.dof()).collect(),
+            CooperativeSystem::Spatial(s) => s.arms.iter().map(|a| a.dof()).collect(),
+        }
+    }
+    /// Validate every parameter.
+    pub fn validate(&self) -> Result<(), ModelError> {
+        match self {
+            CooperativeSystem::Planar(s) => s.validate(),
+            CooperativeSystem::Spatial(s) => s.validate(),
+        }
+    }
+}
 
 /// Planar perpendicular: `perp(r) = (−r_z, r_x)`, so that `ω × r = ω·perp(r)`.
 #[inline]
