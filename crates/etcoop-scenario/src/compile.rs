@@ -2,7 +2,7 @@
 use crate::error::ScenarioError;
 use crate::spec::{ControllerSpec, Evaluation, ScenarioSpec, TriggerSpec};
 use etcoop_model::{ArmModel, Grasp, Link, ModelError, ObjectModel, SystemModel};
-use etcoop_sim::controllers::backstepping::{
+use etcoop_sim::controllers::adaptive_backstepping::{
     Backstepping, BacksteppingParams, InitialEstimate, RegressorKind, Variant,
 };
 use etcoop_sim::controllers::gravity_compensation::GravityCompensation;
@@ -328,7 +328,7 @@ fn check_backstepping(p: &BacksteppingParams) -> Result<(), ScenarioError> {
     check_model_error(p.model_error)
 }
 
-fn check_smc(p: &etcoop_sim::controllers::sliding_mode::SmcParams) -> Result<(), ScenarioError> {
+fn check_smc(p: &etcoop_sim::controllers::et_smc::EtSmcParams) -> Result<(), ScenarioError> {
     gains("c", &p.c, false)?;
     gains("k", &p.k, false)?;
     gains("beta", &[p.beta], false)?;
@@ -336,7 +336,7 @@ fn check_smc(p: &etcoop_sim::controllers::sliding_mode::SmcParams) -> Result<(),
     check_model_error(p.model_error)
 }
 
-fn check_ac(p: &etcoop_sim::controllers::adaptive::AdaptiveParams) -> Result<(), ScenarioError> {
+fn check_ac(p: &etcoop_sim::controllers::et_ac::EtAcParams) -> Result<(), ScenarioError> {
     gains("lambda", &p.lambda, false)?;
     gains("k", &p.k, true)?;
     gains("gamma", &[p.gamma], false)?;
@@ -477,18 +477,14 @@ impl Compiled {
                 p.clone(),
                 belief(&self.model, p.model_error),
             )),
-            ControllerSpec::EtSmc(p) => {
-                Box::new(etcoop_sim::controllers::sliding_mode::SlidingMode::new(
-                    p.clone(),
-                    belief(&self.model, p.model_error),
-                ))
-            }
-            ControllerSpec::EtAc(p) => {
-                Box::new(etcoop_sim::controllers::adaptive::AdaptiveCtrl::new(
-                    p.clone(),
-                    belief(&self.model, p.model_error),
-                ))
-            }
+            ControllerSpec::EtSmc(p) => Box::new(etcoop_sim::controllers::et_smc::EtSmc::new(
+                p.clone(),
+                belief(&self.model, p.model_error),
+            )),
+            ControllerSpec::EtAc(p) => Box::new(etcoop_sim::controllers::et_ac::EtAc::new(
+                p.clone(),
+                belief(&self.model, p.model_error),
+            )),
         }
     }
 

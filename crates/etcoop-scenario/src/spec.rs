@@ -276,15 +276,15 @@ pub enum ControllerSpec {
         model_error: f64,
     },
     /// Traditional adaptive backstepping (k1 = c2, k2 = c3).
-    Ab(etcoop_sim::controllers::backstepping::BacksteppingParams),
+    Ab(etcoop_sim::controllers::adaptive_backstepping::BacksteppingParams),
     /// State-augmented adaptive backstepping.
-    Auab(etcoop_sim::controllers::backstepping::BacksteppingParams),
+    Auab(etcoop_sim::controllers::adaptive_backstepping::BacksteppingParams),
     /// The proposed law: AUAB + nonlinear damping.
-    Proposed(etcoop_sim::controllers::backstepping::BacksteppingParams),
+    Proposed(etcoop_sim::controllers::adaptive_backstepping::BacksteppingParams),
     /// ET-SMC (Kumari et al.): joint-space sliding mode, unsmoothed sign.
-    EtSmc(etcoop_sim::controllers::sliding_mode::SmcParams),
+    EtSmc(etcoop_sim::controllers::et_smc::EtSmcParams),
     /// ET-AC (Xing et al.): object-space Slotine–Li adaptive control.
-    EtAc(etcoop_sim::controllers::adaptive::AdaptiveParams),
+    EtAc(etcoop_sim::controllers::et_ac::EtAcParams),
 }
 
 /// Expand presets in the value tree (so `--set` can address preset links), then deserialise with

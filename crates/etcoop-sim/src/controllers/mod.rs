@@ -9,12 +9,12 @@
 //! - output: the commanded joint torques `τ` (Σn), written into a buffer;
 //! - state update: `x(t_{k+1})` written in place (explicit Euler over `dt` where the law has
 //!   integrators).
-pub mod adaptive;
-pub mod backstepping;
+pub mod adaptive_backstepping;
+pub mod et_ac;
+pub mod et_smc;
 pub mod gravity_compensation;
 pub mod object_space;
 pub mod passive;
-pub mod sliding_mode;
 
 use crate::error::SimError;
 use nalgebra::DMatrix;

@@ -6,7 +6,7 @@
 //! - inputs: q, q̇, x_o, ẋ_o, F (measurement); x_d, ẋ_d, ẍ_d (reference, required);
 //! - output: τ (Σn);
 //! - state: `[z_F (3k)]` (force-loop integrator), advanced by explicit Euler over dt;
-//! - parameters: [`SmcParams`];
+//! - parameters: [`EtSmcParams`];
 //! - trigger signals: `state_error` = `x̃` stacked per arm `[q_i − q_d,i (n), q̇_i − q̇_d,i (n)]`
 //!   (the `state-error` rule compares blocks of 2n per arm), `internal_map`,
 //!   `internal_force_error`; `eta_e3`/`dissipation` stay zero.
@@ -36,7 +36,7 @@ use serde::{Deserialize, Serialize};
 /// Parameters of ET-SMC (paper gains as defaults).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
-pub struct SmcParams {
+pub struct EtSmcParams {
     /// Sliding-surface slope c (per joint of an arm, same for all arms), 1/s.
     pub c: [f64; 3],
     /// Linear gain K (per joint), N·m·s/rad.
@@ -49,9 +49,9 @@ pub struct SmcParams {
     pub model_error: f64,
 }
 
-impl Default for SmcParams {
+impl Default for EtSmcParams {
     fn default() -> Self {
-        SmcParams {
+        EtSmcParams {
             c: [100.0; 3],
             k: [5.0; 3],
             beta: 0.5,
@@ -63,9 +63,9 @@ impl Default for SmcParams {
 
 /// The controller.
 #[derive(Clone, Debug)]
-pub struct SlidingMode {
+pub struct EtSmc {
     /// Gains.
-    pub p: SmcParams,
+    pub p: EtSmcParams,
     os: ObjectSpace,
     /// Belief scratch evaluated at the desired configuration q_d.
     wsd: SystemData,
@@ -94,9 +94,9 @@ fn sign(v: f64) -> f64 {
     }
 }
 
-impl SlidingMode {
+impl EtSmc {
     /// Build from the belief model.
-    pub fn new(p: SmcParams, belief: SystemModel) -> Self {
+    pub fn new(p: EtSmcParams, belief: SystemModel) -> Self {
         let os = ObjectSpace::new(belief, Some(SrInverse::default()));
         let nj = os.belief.n_joints();
         let k3 = 3 * os.belief.n_arms();
@@ -107,7 +107,7 @@ impl SlidingMode {
             state_error: vec![0.0; 2 * nj],
             ..Default::default()
         };
-        SlidingMode {
+        EtSmc {
             p,
             os,
             wsd,
@@ -178,7 +178,7 @@ impl SlidingMode {
     }
 }
 
-impl Controller for SlidingMode {
+impl Controller for EtSmc {
     fn name(&self) -> String {
         "et-smc".into()
     }

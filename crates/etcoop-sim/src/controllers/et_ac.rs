@@ -6,7 +6,7 @@
 //! - inputs: q, q̇, x_o, ẋ_o, F (measurement); x_d, ẋ_d, ẍ_d (reference, required);
 //! - output: τ (Σn);
 //! - state: `[z_F (3k), Λ̂ (p)]`, advanced by explicit Euler over dt;
-//! - parameters: [`AdaptiveParams`];
+//! - parameters: [`EtAcParams`];
 //! - trigger signals: `eta_e3 = η s`, `dissipation = Σ K_j s_j²`, `lyapunov = ½ sᵀM̄s`,
 //!   `internal_map`, `internal_force_error` (so the Lyapunov rule can be used as well).
 //!
@@ -27,7 +27,7 @@ use serde::{Deserialize, Serialize};
 /// Parameters of ET-AC.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
-pub struct AdaptiveParams {
+pub struct EtAcParams {
     /// λ of the reference velocity (per task axis), 1/s.
     pub lambda: [f64; 3],
     /// K of the sliding variable (per task axis, task-space weighting).
@@ -46,9 +46,9 @@ pub struct AdaptiveParams {
     pub model_error: f64,
 }
 
-impl Default for AdaptiveParams {
+impl Default for EtAcParams {
     fn default() -> Self {
-        AdaptiveParams {
+        EtAcParams {
             lambda: [20.0; 3],
             k: [500.0; 3],
             gamma: 1.0,
@@ -63,9 +63,9 @@ impl Default for AdaptiveParams {
 
 /// The controller.
 #[derive(Clone, Debug)]
-pub struct AdaptiveCtrl {
+pub struct EtAc {
     /// Gains.
-    pub p: AdaptiveParams,
+    pub p: EtAcParams,
     os: ObjectSpace,
     theta0: Vec<f64>,
     sig: TriggerSignals,
@@ -82,9 +82,9 @@ fn v3(a: [f64; 3]) -> Vector3<f64> {
     Vector3::new(a[0], a[1], a[2])
 }
 
-impl AdaptiveCtrl {
+impl EtAc {
     /// Build from the belief model.
-    pub fn new(p: AdaptiveParams, belief: SystemModel) -> Self {
+    pub fn new(p: EtAcParams, belief: SystemModel) -> Self {
         let os = ObjectSpace::new(belief, p.sr_inverse);
         let nj = os.belief.n_joints();
         let k3 = 3 * os.belief.n_arms();
@@ -94,7 +94,7 @@ impl AdaptiveCtrl {
             internal_map: nalgebra::DMatrix::zeros(k3, nj),
             ..Default::default()
         };
-        AdaptiveCtrl {
+        EtAc {
             p,
             grad: vec![0.0; theta0.len()],
             theta0,
@@ -115,7 +115,7 @@ impl AdaptiveCtrl {
     }
 }
 
-impl Controller for AdaptiveCtrl {
+impl Controller for EtAc {
     fn name(&self) -> String {
         "et-ac".into()
     }
