@@ -5,6 +5,8 @@
 //! its seed and case index (both are printed in the assertion messages).
 #![allow(dead_code)]
 
+pub mod spatial;
+
 use etcoop_model::algorithms::forward_kinematics::forward_kinematics;
 use etcoop_model::algorithms::grasp_map::grasp_pose;
 use etcoop_model::{ArmModel, Elbow, Grasp, Link, ObjectModel, SystemModel};
