@@ -27,6 +27,7 @@ pub mod presets;
 pub mod spatial;
 pub mod system;
 pub mod urdf;
+mod urdf_text;
 
 pub use arm::{ArmData, ArmModel, Elbow, Link};
 pub use error::ModelError;

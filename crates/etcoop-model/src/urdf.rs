@@ -22,30 +22,7 @@
 use crate::arm::ArmModel;
 use std::fmt::Write;
 
-/// A number as URDF text: shortest round-trip decimal, with `-0` written as `0`.
-fn num(v: f64) -> f64 {
-    if v == 0.0 {
-        0.0
-    } else {
-        v
-    }
-}
-
-/// Escape the five XML special characters of an attribute value.
-fn xml_escape(s: &str) -> String {
-    let mut out = String::with_capacity(s.len());
-    for c in s.chars() {
-        match c {
-            '&' => out.push_str("&amp;"),
-            '<' => out.push_str("&lt;"),
-            '>' => out.push_str("&gt;"),
-            '"' => out.push_str("&quot;"),
-            '\'' => out.push_str("&apos;"),
-            _ => out.push(c),
-        }
-    }
-    out
-}
+use crate::urdf_text::{num, xml_escape};
 
 /// URDF text of `arm` (robot name = arm name).
 pub fn arm_to_urdf(arm: &ArmModel) -> String {

@@ -15,6 +15,9 @@ pub mod object;
 pub mod presets;
 pub mod se3;
 pub mod system;
+pub mod urdf;
+#[cfg(feature = "urdf-import")]
+pub mod urdf_import;
 
 pub use arm::{SpatialArm, SpatialArmData, SpatialBody, ToolFrame};
 pub use object::{SpatialGrasp, SpatialObject};
