@@ -177,6 +177,111 @@ def cmd_compare(args):
     return 0
 
 
+def name_index(model, names):
+    """Pinocchio velocity index of each etcoop joint (by name) and configuration mapper."""
+    idx = []
+    for nm in names:
+        jid = model.getJointId(nm)
+        if jid >= model.njoints:
+            raise SystemExit(f"Pinocchio has no joint named {nm}")
+        idx.append(model.joints[jid].idx_v)
+    return np.asarray(idx)
+
+
+def evaluate3d(model, data, names, q, v, tool):
+    """M, nle, G, C, tool position, rotation, J (6 x n, LOCAL_WORLD_ALIGNED) and the classical
+    tool acceleration at zero joint acceleration (= Jdot qd), all in etcoop's joint order."""
+    idx = name_index(model, names)
+    qe = np.zeros(model.nv)
+    ve = np.zeros(model.nv)
+    qe[idx] = q
+    ve[idx] = v
+    qp = to_pin_q(model, qe)
+    M = pin.crba(model, data, qp).copy()
+    M = np.triu(M) + np.triu(M, 1).T
+    nle = pin.nonLinearEffects(model, data, qp, ve).copy()
+    G = pin.computeGeneralizedGravity(model, data, qp).copy()
+    C = pin.computeCoriolisMatrix(model, data, qp, ve).copy()
+    fid = model.getFrameId(tool)
+    pin.forwardKinematics(model, data, qp, ve, np.zeros(model.nv))
+    pin.computeJointJacobians(model, data, qp)
+    pin.updateFramePlacements(model, data)
+    T = data.oMf[fid]
+    J6 = pin.getFrameJacobian(model, data, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+    acc = pin.getFrameClassicalAcceleration(model, data, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+    jdqd = np.concatenate([acc.linear, acc.angular])
+    ix = np.ix_(idx, idx)
+    return M[ix], nle[idx], G[idx], C[ix], T.translation.copy(), T.rotation.copy(), J6[:, idx], jdqd
+
+
+def mujoco_diffs3d(urdf_path, arm):
+    """Max differences of MuJoCo's M, bias force and damping (joints matched by name)."""
+    import mujoco
+
+    m = mujoco.MjModel.from_xml_string(open(urdf_path, encoding="utf-8").read())
+    if m.nv != arm["dof"]:
+        raise SystemExit(f"{arm['name']}: MuJoCo nv = {m.nv}, etcoop n = {arm['dof']}")
+    m.opt.gravity[:] = [0.0, 0.0, -arm["gravity"]]
+    dof = np.asarray([m.joint(nm).dofadr[0] for nm in arm["joints"]])
+    qadr = np.asarray([m.joint(nm).qposadr[0] for nm in arm["joints"]])
+    m.dof_armature[dof] = arm["armature"]
+    d = mujoco.MjData(m)
+    out = {"mj_M": 0.0, "mj_bias": 0.0, "mj_damping": float(np.abs(m.dof_damping[dof] - np.asarray(arm["damping"])).max())}
+    for c in arm["configs"]:
+        d.qpos[qadr] = c["q"]
+        d.qvel[dof] = c["v"]
+        mujoco.mj_forward(m, d)
+        M = np.zeros((m.nv, m.nv))
+        try:
+            mujoco.mj_fullM(m, d, M)
+        except TypeError:
+            mujoco.mj_fullM(m, M, d.qM)
+        out["mj_M"] = max(out["mj_M"], np.abs(M[np.ix_(dof, dof)] - np.asarray(c["M"])).max())
+        bias = np.asarray(c["Cv"]) + np.asarray(c["G"])
+        out["mj_bias"] = max(out["mj_bias"], np.abs(d.qfrc_bias[dof] - bias).max())
+    return out
+
+
+def cmd_compare3d(args):
+    manifest = json.load(open(args.manifest, encoding="utf-8"))
+    root = os.path.dirname(os.path.abspath(args.manifest))
+    worst = {}
+    for arm in manifest["arms"]:
+        path = os.path.join(root, arm["urdf"])
+        model, data = load(path, arm["gravity"])
+        if model.nv != arm["dof"]:
+            raise SystemExit(f"{arm['name']}: Pinocchio nv = {model.nv}, etcoop n = {arm['dof']}")
+        idx = name_index(model, arm["joints"])
+        per_arm = {"damping": float(np.abs(np.asarray(model.damping)[idx] - np.asarray(arm["damping"])).max())}
+        for c in arm["configs"]:
+            M, nle, G, C, p, R, J, jd = evaluate3d(model, data, arm["joints"], c["q"], c["v"], arm["tool"])
+            d = {
+                "M": np.abs(M - np.asarray(c["M"])).max(),
+                "G": np.abs(G - np.asarray(c["G"])).max(),
+                "Cv": np.abs((nle - G) - np.asarray(c["Cv"])).max(),
+                "C": np.abs(C - np.asarray(c["C"])).max(),
+                "pos": np.abs(p - np.asarray(c["tool_position"])).max(),
+                "rot": np.abs(R - np.asarray(c["tool_rotation"])).max(),
+                "J": np.abs(J - np.asarray(c["J"])).max(),
+                "Jdot_qd": np.abs(jd - np.asarray(c["Jdot_qd"])).max(),
+            }
+            for k, val in d.items():
+                per_arm[k] = max(per_arm.get(k, 0.0), float(val))
+        if args.mujoco:
+            for k, val in mujoco_diffs3d(path, arm).items():
+                per_arm[k] = max(per_arm.get(k, 0.0), val)
+        for k, val in per_arm.items():
+            worst[k] = max(worst.get(k, 0.0), val)
+        print(f"{arm['name']:>10} (n={arm['dof']}): " + ", ".join(f"|d{k}|={v:.2e}" for k, v in per_arm.items()))
+    print("max over all arms and configurations: " + ", ".join(f"|d{k}|={v:.2e}" for k, v in worst.items()))
+    bad = {k: v for k, v in worst.items() if not v <= args.tol}
+    if bad:
+        print(f"FAIL: above tol {args.tol:g}: {bad}")
+        return 1
+    print(f"OK: all differences <= {args.tol:g}")
+    return 0
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = p.add_subparsers(dest="cmd", required=True)
@@ -189,7 +294,13 @@ def main():
     pc.add_argument("manifest")
     pc.add_argument("--tol", type=float, default=1e-9)
     pc.add_argument("--mujoco", action="store_true", help="also load the URDFs in MuJoCo and compare")
+    p3 = sub.add_parser("compare-3d", help="compare spatial arms with the manifest written by the urdf_dump_3d example")
+    p3.add_argument("manifest")
+    p3.add_argument("--tol", type=float, default=1e-8)
+    p3.add_argument("--mujoco", action="store_true", help="also load the URDFs in MuJoCo and compare")
     args = p.parse_args()
+    if args.cmd == "compare-3d":
+        return cmd_compare3d(args)
     if args.cmd == "print":
         cmd_print(args)
         return 0

@@ -217,7 +217,7 @@ fn unsupported_urdf_is_a_clear_error() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("tool frame `gripper_tip` is not a link"), "{e}");
-    let e = arm_from_urdf(&text, "a", "base", Pose::identity())
+    let e = arm_from_urdf(&text, "a", "base_link", Pose::identity())
         .unwrap_err()
         .to_string();
     assert!(e.contains("fixed to the base"), "{e}");

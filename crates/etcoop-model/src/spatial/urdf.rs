@@ -3,7 +3,7 @@
 //! `tools/urdf-check/check_urdf.py compare-3d`).
 //!
 //! Mapping (the model is URDF-shaped, so it is one to one): a `world` link; a fixed joint to the
-//! `base` link at the base pose; per body a link (inertial: `origin` = centre of mass, `rpy = 0`,
+//! `base_link` at the base pose; per body a link (inertial: `origin` = centre of mass, `rpy = 0`,
 //! mass, the full inertia tensor in the body frame) and its joint (`revolute` with
 //! `<limit lower upper effort velocity>` when the joint has position limits, else `continuous`
 //! with `<limit effort velocity>`; `origin` = the joint frame in the parent's frame; `axis`;
@@ -52,10 +52,10 @@ pub fn spatial_arm_to_urdf(arm: &SpatialArm) -> String {
     );
     let _ = writeln!(s, r#"<robot name="{name}">"#);
     let _ = writeln!(s, r#"  <link name="world"/>"#);
-    let _ = writeln!(s, r#"  <link name="base"/>"#);
+    let _ = writeln!(s, r#"  <link name="base_link"/>"#);
     let _ = writeln!(
         s,
-        r#"  <joint name="base_fixed" type="fixed"><parent link="world"/><child link="base"/>{}</joint>"#,
+        r#"  <joint name="base_fixed" type="fixed"><parent link="world"/><child link="base_link"/>{}</joint>"#,
         origin(&arm.base)
     );
     for b in &arm.bodies {
@@ -85,7 +85,7 @@ pub fn spatial_arm_to_urdf(arm: &SpatialArm) -> String {
         );
         let parent = match b.parent {
             Some(p) => xml_escape(&arm.bodies[p].name),
-            None => "base".to_string(),
+            None => "base_link".to_string(),
         };
         let effort = b.effort_limit.unwrap_or(0.0);
         let (kind, limit) = match b.limits {
