@@ -50,7 +50,11 @@ fn random_tree(rng: &mut Rng, n: usize, k: usize) -> SpatialArm {
     let bodies = (0..n)
         .map(|j| {
             let m = rng.range(0.2, 3.0);
-            let (a, b, c) = (rng.range(0.02, 0.3), rng.range(0.02, 0.3), rng.range(0.02, 0.3));
+            let (a, b, c) = (
+                rng.range(0.02, 0.3),
+                rng.range(0.02, 0.3),
+                rng.range(0.02, 0.3),
+            );
             let d = Mat3::from_diagonal(&Vec3::new(
                 m / 12.0 * (b * b + c * c),
                 m / 12.0 * (a * a + c * c),
