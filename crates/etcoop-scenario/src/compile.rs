@@ -529,52 +529,32 @@ impl Compiled {
             .expect("validated in compile")
     }
 
-    /// Run the scenario once: plant, controller, trigger and channel wired together; the
-    /// summary carries the communication counters, the channel statistics and the metrics
-    /// (transient window 2 s, or half the run if shorter).
-    pub fn run(
-        &self,
-    ) -> Result<(etcoop_sim::RunOutput, etcoop_sim::CommStats), etcoop_sim::SimError> {
-        let mut plant = self.plant();
-        let mut ctrl = self.controller();
-        let mut trig = self.trigger();
-        let mut chan = self.channel();
-        let (mut out, comm) = etcoop_sim::run(
-            &self.run,
-            &mut plant,
-            etcoop_sim::Blocks {
-                controller: ctrl.as_mut(),
-                trigger: trig.as_mut(),
-                channel: chan.as_mut(),
-            },
-        )?;
-        let stats = chan.stats();
-        out.summary.communication = Some(etcoop_sim::summary::Communication {
-            channel: chan.name().to_string(),
-            trigger: trig.name(),
-            transmissions: comm.transmissions,
-            applied: comm.applied,
-            stale: comm.stale,
-            lost: stats.lost,
-            evaluations: comm.evaluations,
-            min_inter_event_s: comm.min_inter_event,
-            payload_bits: comm.payload_bits,
-            sensor_frames: comm.sensor_frames,
-            sensor_applied: comm.sensor_applied,
-            sensor_payload_bits: comm.sensor_payload_bits,
-        });
-        let mut net = serde_json::to_value(stats).unwrap_or(serde_json::Value::Null);
-        if let serde_json::Value::Object(o) = &mut net {
-            o.insert(
-                "delay".into(),
-                serde_json::to_value(stats.delay_summary()).unwrap_or_default(),
-            );
-            o.insert(
-                "utilisation".into(),
-                serde_json::json!(stats.utilisation(self.run.duration)),
-            );
+    /// Fresh controller, trigger and channel for this scenario (replace any of them before
+    /// [`Compiled::simulation_with`] to run a custom block in this scenario's loop).
+    pub fn blocks(&self) -> etcoop_sim::Blocks {
+        etcoop_sim::Blocks {
+            controller: self.controller(),
+            trigger: self.trigger(),
+            channel: self.channel(),
         }
-        out.summary.network = Some(net);
+    }
+
+    /// The scenario's loop, ready to step.
+    pub fn simulation(&self) -> Result<etcoop_sim::Simulation, etcoop_sim::SimError> {
+        self.simulation_with(self.blocks())
+    }
+
+    /// The scenario's loop with these blocks.
+    pub fn simulation_with(
+        &self,
+        blocks: etcoop_sim::Blocks,
+    ) -> Result<etcoop_sim::Simulation, etcoop_sim::SimError> {
+        etcoop_sim::Simulation::new(self.run.clone(), self.plant(), blocks)
+    }
+
+    /// The metrics of a finished run, added to its summary (transient window 2 s, or half the
+    /// run if shorter).
+    pub fn add_metrics(&self, out: &mut etcoop_sim::RunOutput, comm: &etcoop_sim::CommStats) {
         let window = 2.0f64.min(self.run.duration / 2.0);
         out.summary.metrics = Some(etcoop_sim::metrics::compute(
             &out.trace,
@@ -583,6 +563,17 @@ impl Compiled {
             comm.payload_bits,
             20,
         ));
+    }
+
+    /// Run the scenario once to the end: the summary carries the communication counters, the
+    /// channel statistics and the metrics ([`Compiled::add_metrics`]).
+    pub fn run(
+        &self,
+    ) -> Result<(etcoop_sim::RunOutput, etcoop_sim::CommStats), etcoop_sim::SimError> {
+        let mut sim = self.simulation()?;
+        sim.run();
+        let (mut out, comm) = sim.finish();
+        self.add_metrics(&mut out, &comm);
         Ok((out, comm))
     }
 }

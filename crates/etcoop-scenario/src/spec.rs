@@ -53,7 +53,7 @@ pub struct ScenarioSpec {
     /// What the trigger's error `e_m = τ_a − τ̄` compares against: `applied` (default; the
     /// actuator's held command, reported with the sensor data) or `sent`.
     #[serde(default)]
-    pub trigger_reference: etcoop_sim::closed_loop::TriggerReference,
+    pub trigger_reference: etcoop_sim::config::TriggerReference,
     /// Sensor noise and the sensor→controller link (default: exact, ideal).
     #[serde(default)]
     pub sensors: etcoop_sim::sensors::SensorConfig,

@@ -8,6 +8,10 @@
 //! carrying all values as 32-bit floats plus a 32-bit sequence number and a 32-bit stamp. The
 //! controller then uses the newest snapshot delivered so far (before the first delivery: the
 //! initial state, which is known); older or duplicate deliveries are ignored.
+//!
+//! Two halves, one per side of the loop: the [`SensorSampler`] sits with the plant (it reads the
+//! plant and adds the noise), the [`SensorInbox`] with the controller (it keeps the sensor frames
+//! in flight and the newest delivered [`SensorSnapshot`]).
 use crate::controllers::Measurement;
 use etcoop_net::{Channel, Delivery, Frame, Rng};
 use serde::{Deserialize, Serialize};
@@ -54,19 +58,27 @@ pub const CONTROLLER_NODE: usize = 0;
 /// The actuator node (the sensors sit with it).
 pub const ACTUATOR_NODE: usize = 1;
 
-#[derive(Clone, Debug)]
-struct Snapshot {
-    t: f64,
-    q: Vec<f64>,
-    qd: Vec<f64>,
-    xo: [f64; 3],
-    xod: [f64; 3],
-    f: Vec<f64>,
+/// One sensor reading: what a sensor frame carries.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SensorSnapshot {
+    /// Sampling time, s.
+    pub t: f64,
+    /// Joint positions (Σn), rad.
+    pub q: Vec<f64>,
+    /// Joint velocities (Σn), rad/s.
+    pub qd: Vec<f64>,
+    /// Object pose.
+    pub xo: [f64; 3],
+    /// Object twist.
+    pub xod: [f64; 3],
+    /// Wrist wrenches (3k).
+    pub f: Vec<f64>,
 }
 
-impl Snapshot {
-    fn new(nj: usize, k3: usize) -> Self {
-        Snapshot {
+impl SensorSnapshot {
+    /// Zeros for `nj` joints and `k3` wrench components.
+    pub fn new(nj: usize, k3: usize) -> Self {
+        SensorSnapshot {
             t: 0.0,
             q: vec![0.0; nj],
             qd: vec![0.0; nj],
@@ -75,7 +87,9 @@ impl Snapshot {
             f: vec![0.0; k3],
         }
     }
-    fn copy_from(&mut self, o: &Snapshot) {
+
+    /// Copy `o` into `self` (no allocation).
+    pub fn copy_from(&mut self, o: &SensorSnapshot) {
         self.t = o.t;
         self.q.copy_from_slice(&o.q);
         self.qd.copy_from_slice(&o.qd);
@@ -83,53 +97,47 @@ impl Snapshot {
         self.xod = o.xod;
         self.f.copy_from_slice(&o.f);
     }
-}
 
-/// Sensor state of a run (preallocated; no allocation per sample).
-pub(crate) struct Sensors {
-    cfg: SensorConfig,
-    rng: Rng,
-    now: Snapshot,
-    latest: Snapshot,
-    pool: Vec<Snapshot>,
-    seq: u64,
-    latest_seq: Option<u64>,
-    started: bool,
-    /// Sensor frames sent.
-    pub sent: u64,
-    /// Sensor frames the controller used.
-    pub applied: u64,
-    bits: u32,
-}
-
-const POOL: usize = 256;
-
-impl Sensors {
-    pub(crate) fn new(cfg: SensorConfig, seed: u64, nj: usize, k3: usize) -> Self {
-        Sensors {
-            cfg,
-            // Stream 0x5e45 keeps the noise independent of the channel's stream.
-            rng: Rng::new(seed).fork(0x5e45),
-            now: Snapshot::new(nj, k3),
-            latest: Snapshot::new(nj, k3),
-            pool: vec![Snapshot::new(nj, k3); POOL],
-            seq: 0,
-            latest_seq: None,
-            started: false,
-            sent: 0,
-            applied: 0,
-            bits: 32 * (2 * nj + 6 + k3) as u32 + 64,
+    /// The snapshot as the controller's input at time `t`.
+    pub fn measurement(&self, t: f64) -> Measurement<'_> {
+        Measurement {
+            t,
+            q: &self.q,
+            qd: &self.qd,
+            xo: self.xo,
+            xod: self.xod,
+            wrench: &self.f,
         }
     }
 
-    /// Payload bits of one sensor frame.
-    pub(crate) fn payload_bits(&self) -> u32 {
-        self.bits
+    /// Payload bits of a sensor frame carrying it: all values as 32-bit floats plus a 32-bit
+    /// sequence number and a 32-bit stamp.
+    pub fn payload_bits(&self) -> u32 {
+        32 * (self.q.len() + self.qd.len() + 6 + self.f.len()) as u32 + 64
+    }
+}
+
+/// The plant half of the sensors: reads the plant and adds the seeded noise (preallocated; no
+/// allocation per sample).
+pub struct SensorSampler {
+    noise: SensorNoise,
+    rng: Rng,
+    now: SensorSnapshot,
+}
+
+impl SensorSampler {
+    /// Sampler for `nj` joints and `k3` wrench components; the noise stream is forked from `seed`.
+    pub fn new(noise: SensorNoise, seed: u64, nj: usize, k3: usize) -> Self {
+        SensorSampler {
+            noise,
+            // Stream 0x5e45 keeps the noise independent of the channel's stream.
+            rng: Rng::new(seed).fork(0x5e45),
+            now: SensorSnapshot::new(nj, k3),
+        }
     }
 
     /// Sample the plant at `t` (adds noise).
-    #[allow(clippy::too_many_arguments)]
-    pub(crate) fn sample(
+    pub fn sample(
         &mut self,
         t: f64,
         q: &[f64],
@@ -138,7 +146,7 @@ impl Sensors {
         xod: [f64; 3],
         f: &[f64],
     ) {
-        let n = self.cfg.noise;
+        let n = self.noise;
         let rng = &mut self.rng;
         let mut noisy = |v: f64, s: f64| if s > 0.0 { v + s * rng.normal() } else { v };
         self.now.t = t;
@@ -155,21 +163,57 @@ impl Sensors {
         for (o, v) in self.now.f.iter_mut().zip(f) {
             *o = noisy(*v, n.wrench);
         }
+    }
+
+    /// The last sample.
+    pub fn snapshot(&self) -> &SensorSnapshot {
+        &self.now
+    }
+}
+
+/// The controller half of a networked sensor link: the payloads of the sensor frames in flight
+/// (a ring indexed by sequence number) and the newest delivered snapshot.
+pub struct SensorInbox {
+    latest: SensorSnapshot,
+    pool: Vec<SensorSnapshot>,
+    seq: u64,
+    latest_seq: Option<u64>,
+    started: bool,
+    /// Sensor frames sent.
+    pub sent: u64,
+    /// Sensor frames the controller used.
+    pub applied: u64,
+}
+
+const POOL: usize = 256;
+
+impl SensorInbox {
+    /// Empty inbox for `nj` joints and `k3` wrench components.
+    pub fn new(nj: usize, k3: usize) -> Self {
+        SensorInbox {
+            latest: SensorSnapshot::new(nj, k3),
+            pool: vec![SensorSnapshot::new(nj, k3); POOL],
+            seq: 0,
+            latest_seq: None,
+            started: false,
+            sent: 0,
+            applied: 0,
+        }
+    }
+
+    /// The first sample is known to the controller (the initial state) before any frame arrives.
+    pub fn start(&mut self, first: &SensorSnapshot) {
         if !self.started {
-            // The initial state is known to the controller.
-            self.latest.copy_from(&self.now);
+            self.latest.copy_from(first);
             self.started = true;
         }
     }
 
-    /// Send the current snapshot over `channel` when the link is the network.
-    pub(crate) fn transmit(&mut self, channel: &mut dyn Channel, t: f64) {
-        if self.cfg.link != SensorLink::Network {
-            return;
-        }
+    /// Send `now` to the controller node over `channel` at `t` (frame from [`ACTUATOR_NODE`] to
+    /// [`CONTROLLER_NODE`]).
+    pub fn transmit(&mut self, channel: &mut dyn Channel, t: f64, now: &SensorSnapshot) {
         self.seq += 1;
         let slot = (self.seq as usize) % POOL;
-        let now = &self.now;
         self.pool[slot].copy_from(now);
         channel.send(
             t,
@@ -178,14 +222,15 @@ impl Sensors {
                 dst: Some(CONTROLLER_NODE),
                 seq: self.seq,
                 stamp: t,
-                payload_bits: self.bits,
+                payload_bits: now.payload_bits(),
             },
         );
         self.sent += 1;
     }
 
-    /// A sensor frame arrived at the controller.
-    pub(crate) fn deliver(&mut self, d: &Delivery) {
+    /// A sensor frame arrived at the controller: keep it if it is newer than the held one.
+    /// Returns whether it was used.
+    pub fn deliver(&mut self, d: &Delivery) -> bool {
         let s = d.frame.seq;
         if self.latest_seq.is_none_or(|h| s > h) && self.seq - s < POOL as u64 {
             let slot = (s as usize) % POOL;
@@ -193,23 +238,14 @@ impl Sensors {
             latest.copy_from(&pool[slot]);
             self.latest_seq = Some(s);
             self.applied += 1;
+            true
+        } else {
+            false
         }
     }
 
-    /// What the controller sees at `t`.
-    pub(crate) fn measurement(&self, t: f64) -> Measurement<'_> {
-        let s = if self.cfg.link == SensorLink::Network {
-            &self.latest
-        } else {
-            &self.now
-        };
-        Measurement {
-            t,
-            q: &s.q,
-            qd: &s.qd,
-            xo: s.xo,
-            xod: s.xod,
-            wrench: &s.f,
-        }
+    /// The newest delivered snapshot (the initial one before any delivery).
+    pub fn latest(&self) -> &SensorSnapshot {
+        &self.latest
     }
 }

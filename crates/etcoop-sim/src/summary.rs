@@ -1,5 +1,5 @@
 //! `summary.json`: what a run was and how it ended (fields documented in `docs/outputs.md`).
-use crate::closed_loop::RunConfig;
+use crate::config::RunConfig;
 use crate::error::SimError;
 use serde::Serialize;
 
@@ -70,6 +70,11 @@ pub struct Communication {
 }
 
 impl Summary {
+    /// `summary.json` as written by `etcoop run`: pretty-printed JSON and a final newline.
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).expect("a summary serialises") + "\n"
+    }
+
     /// Build from the run's configuration and outcome.
     pub fn new(
         cfg: &RunConfig,

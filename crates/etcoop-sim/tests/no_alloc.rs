@@ -1,8 +1,9 @@
 //! The simulation hot path does not allocate: a run twice as long makes (almost) no more heap
-//! allocations. Counted with a counting global allocator around `etcoop_sim::run` (the
-//! scenario is compiled and the blocks are built before counting). The only growth allowed is
-//! the amortised doubling of the channel's per-delivery delay log (`NetStats::delays`), a few
-//! reallocations per doubling of the run length.
+//! allocations. Counted with a counting global allocator around the stepping of a
+//! `Simulation` (the scenario is compiled and the simulation is built before counting), both
+//! with `run()` and sample by sample with `step()` and the state accessors a stepping user
+//! reads. The only growth allowed is the amortised doubling of the channel's per-delivery delay
+//! log (`NetStats::delays`), a few reallocations per doubling of the run length.
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicU64, Ordering};
 
@@ -26,27 +27,40 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static A: Counting = Counting;
 
-fn allocations(duration: &str, extra: &[&str]) -> u64 {
+/// How the loop is driven while counting.
+#[derive(Clone, Copy, Debug)]
+enum Drive {
+    /// `Simulation::run()`.
+    Run,
+    /// `step()` one sample at a time, reading the state after each.
+    Step,
+}
+
+fn allocations(duration: &str, extra: &[&str], drive: Drive) -> u64 {
     let mut sets = vec![format!("duration={duration}")];
     sets.extend(extra.iter().map(|s| s.to_string()));
     let c = etcoop_scenario::load("paper", &sets).unwrap();
-    let mut plant = c.plant();
-    let mut ctrl = c.controller();
-    let mut trig = c.trigger();
-    let mut chan = c.channel();
+    let mut sim = c.simulation().unwrap();
+    let mut acc = 0.0;
     let before = ALLOCS.load(Ordering::Relaxed);
-    let (out, _) = etcoop_sim::run(
-        &c.run,
-        &mut plant,
-        etcoop_sim::Blocks {
-            controller: ctrl.as_mut(),
-            trigger: trig.as_mut(),
-            channel: chan.as_mut(),
-        },
-    )
-    .unwrap();
+    match drive {
+        Drive::Run => {
+            sim.run();
+        }
+        Drive::Step => {
+            while sim.step() == etcoop_sim::Status::Running {
+                acc += sim.t() + sim.q()[0] + sim.qd()[0] + sim.object_pose()[0];
+                acc += sim.object_twist()[1] + sim.wrenches()[0] + sim.held_torque()[0];
+                acc += sim
+                    .controller_state_part("lambda_hat")
+                    .map_or(0.0, |l| l[0]);
+                acc += sim.trigger_state().len() as f64 + sim.comm().transmissions as f64;
+            }
+        }
+    }
     let n = ALLOCS.load(Ordering::Relaxed) - before;
-    assert!(!out.summary.diverged);
+    assert!(acc.is_finite());
+    assert_eq!(sim.status(), etcoop_sim::Status::Finished);
     n
 }
 
@@ -67,13 +81,15 @@ fn the_closed_loop_does_not_allocate_per_step() {
             "trigger={kind=\"switching\",delta=0.1,m1=0.5,m2=2.0,level=20.0}",
         ][..],
     ] {
-        let short = allocations("1.0", extra);
-        let long = allocations("2.0", extra);
-        println!("{extra:?}: {short} allocations for 1 s, {long} for 2 s");
-        // 100 more samples, 1000 more RK4 steps: at most a few amortised reallocations.
-        assert!(
-            long <= short + 4,
-            "{extra:?}: {short} allocations for 1 s but {long} for 2 s"
-        );
+        for drive in [Drive::Run, Drive::Step] {
+            let short = allocations("1.0", extra, drive);
+            let long = allocations("2.0", extra, drive);
+            println!("{extra:?} {drive:?}: {short} allocations for 1 s, {long} for 2 s");
+            // 100 more samples, 1000 more RK4 steps: at most a few amortised reallocations.
+            assert!(
+                long <= short + 4,
+                "{extra:?} {drive:?}: {short} allocations for 1 s but {long} for 2 s"
+            );
+        }
     }
 }

@@ -32,7 +32,7 @@ pub fn run(
         .write_csv(std::io::BufWriter::new(f))
         .with_context(|| format!("writing {}", tp.display()))?;
     let sp = out.join("summary.json");
-    std::fs::write(&sp, serde_json::to_string_pretty(&res.summary)? + "\n")
+    std::fs::write(&sp, res.summary.to_json())
         .with_context(|| format!("writing {}", sp.display()))?;
     if plot {
         crate::commands::plot_trace(&res.trace, &c.spec.name, &out.join("trace.png"))?;

@@ -241,6 +241,14 @@ impl Controller for Backstepping {
         x[o..].copy_from_slice(&self.theta0);
     }
 
+    fn state_parts(&self) -> Vec<super::StatePart> {
+        super::StatePart::layout(&[
+            ("zeta", 3),
+            ("z_f", 3 * self.os.belief.n_arms()),
+            ("lambda_hat", self.n_theta()),
+        ])
+    }
+
     fn signals(&self) -> Option<&TriggerSignals> {
         Some(&self.sig)
     }

@@ -130,6 +130,13 @@ impl Controller for EtAc {
         x[o..].copy_from_slice(&self.theta0);
     }
 
+    fn state_parts(&self) -> Vec<super::StatePart> {
+        super::StatePart::layout(&[
+            ("z_f", 3 * self.os.belief.n_arms()),
+            ("lambda_hat", self.theta0.len()),
+        ])
+    }
+
     fn signals(&self) -> Option<&TriggerSignals> {
         Some(&self.sig)
     }

@@ -191,6 +191,10 @@ impl Controller for EtSmc {
         x.iter_mut().for_each(|v| *v = 0.0);
     }
 
+    fn state_parts(&self) -> Vec<super::StatePart> {
+        super::StatePart::layout(&[("z_f", 3 * self.os.belief.n_arms())])
+    }
+
     fn signals(&self) -> Option<&TriggerSignals> {
         Some(&self.sig)
     }

@@ -65,6 +65,33 @@ pub struct Reference {
     pub a: [f64; 3],
 }
 
+/// A named slice of a controller's state vector (for reading, e.g. the parameter estimates).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct StatePart {
+    /// Name: `zeta` (ζ, the augmented integral state), `z_f` (force-loop integrator),
+    /// `lambda_hat` (Λ̂, the parameter estimates).
+    pub name: &'static str,
+    /// Indices into the state vector.
+    pub range: std::ops::Range<usize>,
+}
+
+impl StatePart {
+    /// Consecutive parts with these names and lengths, starting at index 0.
+    pub fn layout(parts: &[(&'static str, usize)]) -> Vec<StatePart> {
+        let mut o = 0;
+        parts
+            .iter()
+            .map(|&(name, n)| {
+                o += n;
+                StatePart {
+                    name,
+                    range: o - n..o,
+                }
+            })
+            .collect()
+    }
+}
+
 /// A sampled-data controller.
 pub trait Controller: Send {
     /// Short name for reports.
@@ -75,6 +102,10 @@ pub trait Controller: Send {
     }
     /// Initial state.
     fn init_state(&mut self, _x: &mut [f64]) {}
+    /// Names of the parts of the state vector (they cover it in order; none by default).
+    fn state_parts(&self) -> Vec<StatePart> {
+        Vec::new()
+    }
     /// Compute `tau` (Σn) from the measurement and advance the state `x` by `dt`.
     fn update(
         &mut self,

@@ -6,7 +6,7 @@
 //! [`TriggerSignals`]); state: a flat vector owned by the loop (e.g. the dynamic rule's ν, the
 //! ET-SMC rule's state at the last event); output: transmit or not. The measurement error is
 //! `e_m = τ_a − τ̄` with τ̄ the command the actuator applies (default, the paper's Remark 1) or
-//! the last transmitted one (`trigger_reference = "sent"`); see `closed_loop::TriggerReference`.
+//! the last transmitted one (`trigger_reference = "sent"`); see `config::TriggerReference`.
 //!
 //! | rule | file | fires when |
 //! |---|---|---|

@@ -1,0 +1,215 @@
+//! The plant side of the loop: the plant and its state, the RK4 integrator, the actuator latch,
+//! the sensor sampling and the trace recording. It knows nothing of the controller: it is
+//! handed torque frames ([`PlantSide::apply`]) and asked for sensor samples
+//! ([`PlantSide::sample`]), rows ([`PlantSide::record`]) and time ([`PlantSide::integrate_to`]),
+//! so a deployment can run it in its own process.
+//!
+//! Evaluation bookkeeping (no duplicate plant evaluation): the workspace `plant.ws` is known to
+//! hold the closed-chain evaluation at `(t, y, held τ)` after an integration that ended at `t`
+//! and until the actuator latches a new command; [`PlantSide::prepare`] and
+//! [`PlantSide::record`] evaluate only when it does not. The skipped evaluations are exact
+//! repeats (the evaluation is a pure function of `(t, y, τ)`), so outputs are unchanged.
+use super::actuator::Actuator;
+use super::record::{fill_row, trace_columns, Record};
+use crate::config::RunConfig;
+use crate::controllers::Reference;
+use crate::error::SimError;
+use crate::integrator::Rk4;
+use crate::plant::Plant;
+use crate::sensors::{SensorSampler, SensorSnapshot};
+use crate::trace::Trace;
+use etcoop_model::algorithms::grasp_map::internal_wrench;
+
+/// Plant, integrator, actuator, sensors and trace.
+pub struct PlantSide {
+    plant: Plant,
+    y: Vec<f64>,
+    t: f64,
+    rk: Rk4,
+    actuator: Actuator,
+    sampler: SensorSampler,
+    trace: Trace,
+    row: Vec<f64>,
+    f_int: Vec<f64>,
+    sent_since_row: u32,
+    samples: usize,
+    /// `plant.ws` holds the evaluation at `(t, y, held τ)`.
+    evaluated: bool,
+    /// ... and that evaluation passed the divergence checks.
+    checked: bool,
+}
+
+impl PlantSide {
+    /// The plant at the run's initial state (`cfg.x0`, `cfg.v0`), holding zero torque, with an
+    /// empty trace sized for the whole run. Fails for an unreachable or singular start.
+    pub fn new(mut plant: Plant, cfg: &RunConfig, with_signals: bool) -> Result<Self, SimError> {
+        let y = plant.initial_state(cfg.x0, cfg.v0)?;
+        let nj = plant.nj();
+        let k3 = 3 * plant.model.n_arms();
+        let names = trace_columns(plant.dofs(), cfg.reference.is_some(), with_signals);
+        let trace = Trace::new(names, cfg.rows());
+        let row = vec![0.0; trace.ncols()];
+        Ok(PlantSide {
+            rk: Rk4::new(plant.state_len(), cfg.plant_step),
+            actuator: Actuator::new(nj),
+            sampler: SensorSampler::new(cfg.sensors.noise, cfg.seed, nj, k3),
+            f_int: vec![0.0; k3],
+            plant,
+            y,
+            t: 0.0,
+            trace,
+            row,
+            sent_since_row: 0,
+            samples: 0,
+            evaluated: false,
+            checked: false,
+        })
+    }
+
+    /// Make `plant.ws` hold the evaluation at `(t, y, held τ)` and check it against the
+    /// divergence limits (a no-op when the last integration already did both).
+    pub fn prepare(&mut self) -> Result<(), SimError> {
+        if !self.evaluated {
+            self.plant.evaluate(self.t, &self.y, self.actuator.tau())?;
+            self.evaluated = true;
+        }
+        if !self.checked {
+            self.plant.check(self.t, &self.y)?;
+            self.checked = true;
+        }
+        Ok(())
+    }
+
+    /// Sample the sensors at the current time: q, q̇, x_o, ẋ_o and the wrenches `F(t⁻)` under
+    /// the held torque, plus noise. Call [`PlantSide::prepare`] first.
+    pub fn sample(&mut self) -> &SensorSnapshot {
+        debug_assert!(self.evaluated);
+        let (q, qd, xo, xod) = self.plant.split(&self.y);
+        self.sampler
+            .sample(self.t, q, qd, xo, xod, &self.plant.ws.wrench);
+        self.sampler.snapshot()
+    }
+
+    /// The last sensor sample.
+    pub fn snapshot(&self) -> &SensorSnapshot {
+        self.sampler.snapshot()
+    }
+
+    /// The actuator receives torque frame `seq` with `payload` (`None` when it can no longer be
+    /// recovered). Returns whether it was applied (newer than the held one).
+    pub fn apply(&mut self, seq: u64, payload: Option<&[f64]>) -> bool {
+        let applied = self.actuator.offer(seq, payload);
+        if applied {
+            self.evaluated = false;
+            self.checked = false;
+        }
+        applied
+    }
+
+    /// Count one transmission for the `sent` column of the next row.
+    pub fn note_sent(&mut self) {
+        self.sent_since_row += 1;
+    }
+
+    /// Record one trace row at the current time: the state, the held torque (applied from now
+    /// on), `F(t⁺)` and `F_I` under it, and the controller's `(V, D)` if it has them.
+    pub fn record(
+        &mut self,
+        reference: Option<&Reference>,
+        signals: Option<(f64, f64)>,
+    ) -> Result<(), SimError> {
+        if !self.evaluated {
+            self.plant.evaluate(self.t, &self.y, self.actuator.tau())?;
+            self.evaluated = true;
+        }
+        internal_wrench(&self.plant.ws.wt, &self.plant.ws.wrench, &mut self.f_int);
+        let rec = Record {
+            t: self.t,
+            r: reference,
+            tau: self.actuator.tau(),
+            f_int: &self.f_int,
+            sent: self.sent_since_row,
+            held: self.actuator.seq(),
+            sig: signals,
+        };
+        fill_row(&mut self.row, &self.plant, &self.y, &rec);
+        self.trace.push_row(&self.row);
+        self.samples += 1;
+        self.sent_since_row = 0;
+        Ok(())
+    }
+
+    /// Integrate the plant from the current time to `t1` under the held torque (RK4, steps of at
+    /// most `plant_step`, landing exactly on `t1`). A no-op when `t1` is not later.
+    pub fn integrate_to(&mut self, t1: f64) -> Result<(), SimError> {
+        if t1 <= self.t {
+            return Ok(());
+        }
+        let t0 = self.t;
+        self.evaluated = false;
+        self.checked = false;
+        self.rk
+            .integrate(&mut self.plant, t0, t1, &mut self.y, self.actuator.tau())?;
+        self.t = t1;
+        // `Rk4::integrate` ends with the evaluation at (t1, y, τ) and its check.
+        self.evaluated = true;
+        self.checked = true;
+        Ok(())
+    }
+
+    /// Time of the plant state, s.
+    pub fn t(&self) -> f64 {
+        self.t
+    }
+
+    /// The flat plant state `y = [q, q̇, x_o, ẋ_o]`.
+    pub fn state(&self) -> &[f64] {
+        &self.y
+    }
+
+    /// The plant (model, workspace, limits).
+    pub fn plant(&self) -> &Plant {
+        &self.plant
+    }
+
+    /// Wrist wrenches `F` (3k) at the current time under the held torque (valid after
+    /// [`PlantSide::prepare`] or a completed step).
+    pub fn wrenches(&self) -> &[f64] {
+        &self.plant.ws.wrench
+    }
+
+    /// Internal wrenches `F_I = (I − W†W) F` (3k) into `out`.
+    pub fn internal_wrenches_into(&self, out: &mut [f64]) {
+        internal_wrench(&self.plant.ws.wt, &self.plant.ws.wrench, out);
+    }
+
+    /// The actuator (held torque, held sequence number, counters).
+    pub fn actuator(&self) -> &Actuator {
+        &self.actuator
+    }
+
+    /// The trace recorded so far.
+    pub fn trace(&self) -> &Trace {
+        &self.trace
+    }
+
+    /// Rows recorded.
+    pub fn samples(&self) -> usize {
+        self.samples
+    }
+
+    /// RK4 steps taken.
+    pub fn plant_steps(&self) -> u64 {
+        self.rk.steps
+    }
+
+    /// Largest grasp residual seen by the integrator, m.
+    pub fn max_residual(&self) -> f64 {
+        self.rk.max_residual
+    }
+
+    /// The trace, taking it out (the run is over).
+    pub fn into_trace(self) -> Trace {
+        self.trace
+    }
+}

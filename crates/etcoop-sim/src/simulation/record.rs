@@ -1,0 +1,89 @@
+//! One trace row: which columns a run has ([`trace_columns`], documented in docs/outputs.md)
+//! and how a row is filled from the plant state and the loop's signals.
+use crate::controllers::Reference;
+use crate::plant::Plant;
+
+/// Column names of the trace for a plant with these arm joint counts.
+pub fn trace_columns(dofs: &[usize], with_reference: bool, with_signals: bool) -> Vec<String> {
+    let mut c: Vec<String> = ["t", "px", "pz", "phi", "vx", "vz", "wphi"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    if with_reference {
+        for s in ["pxd", "pzd", "phid", "epx", "epz", "ephi"] {
+            c.push(s.into());
+        }
+    }
+    for prefix in ["q", "qd", "tau"] {
+        for (a, &n) in dofs.iter().enumerate() {
+            for j in 0..n {
+                c.push(format!("{prefix}{}_{}", a + 1, j + 1));
+            }
+        }
+    }
+    for prefix in ["F", "FI"] {
+        for a in 0..dofs.len() {
+            for s in ["x", "z", "m"] {
+                c.push(format!("{prefix}{}_{s}", a + 1));
+            }
+        }
+    }
+    c.push("residual".into());
+    c.push("sent".into());
+    c.push("held_seq".into());
+    if with_signals {
+        c.push("V".into());
+        c.push("D".into());
+    }
+    c
+}
+
+/// What goes into one trace row besides the plant state.
+pub(crate) struct Record<'a> {
+    pub t: f64,
+    pub r: Option<&'a Reference>,
+    pub tau: &'a [f64],
+    pub f_int: &'a [f64],
+    /// Transmissions since the previous row (more than 1 only with continuous evaluation).
+    pub sent: u32,
+    pub held: Option<u64>,
+    pub sig: Option<(f64, f64)>,
+}
+
+/// Fill `row` from the plant's last evaluation (`plant.ws`) and `rec`.
+pub(crate) fn fill_row(row: &mut [f64], plant: &Plant, y: &[f64], rec: &Record) {
+    let (q, qd, xo, xod) = plant.split(y);
+    let mut i = 0;
+    let mut put = |v: f64| {
+        // Normalise −0 so identical runs print identically whatever the sign of a zero.
+        row[i] = if v == 0.0 { 0.0 } else { v };
+        i += 1;
+    };
+    put(rec.t);
+    xo.iter().chain(xod.iter()).for_each(|v| put(*v));
+    if let Some(r) = rec.r {
+        r.x.iter().for_each(|v| put(*v));
+        for c in 0..3 {
+            let e = r.x[c] - xo[c];
+            put(if c == 2 {
+                etcoop_model::wrap_angle(e)
+            } else {
+                e
+            });
+        }
+    }
+    q.iter().chain(qd).chain(rec.tau).for_each(|v| put(*v));
+    plant
+        .ws
+        .wrench
+        .iter()
+        .chain(rec.f_int)
+        .for_each(|v| put(*v));
+    put(plant.constraint_residual());
+    put(rec.sent as f64);
+    put(rec.held.map(|s| s as f64).unwrap_or(0.0));
+    if let Some((v, d)) = rec.sig {
+        put(v);
+        put(d);
+    }
+}
