@@ -46,6 +46,8 @@ fn random_arm(rng: &mut Rng, n: usize) -> ArmModel {
                 gear_ratio: rng.range(1.0, 150.0),
                 rotor_inertia: rng.range(0.0, 1e-5),
                 friction: rng.range(0.0, 0.5),
+                coulomb: 0.0,
+                coulomb_velocity: etcoop_model::arm::DEFAULT_COULOMB_VELOCITY,
             }
         })
         .collect();

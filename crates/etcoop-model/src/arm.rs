@@ -8,7 +8,10 @@
 //! last link) sits at `length_j` along the link's x axis. Each link carries a mass, a centre of
 //! mass `com` in its own frame, a rotational inertia about the centre of mass (about the axis
 //! normal to the plane), a gear ratio `Ge` and rotor inertia `I_m` of the motor driving its joint
-//! (reflected inertia `Ge² I_m` on the mass-matrix diagonal), and a viscous friction coefficient.
+//! (reflected inertia `Ge² I_m` on the mass-matrix diagonal), and the joint friction
+//! `B(q̇) = b q̇ + f_c tanh(q̇/ω_c)`: viscous `b` plus Coulomb `f_c`, regularised by `tanh` with the
+//! velocity scale `ω_c` so that the plant stays smooth for RK4 (the same form as the spatial
+//! chain's `SpatialBody::friction_torque`).
 //! The tool point is `tool_offset` in the last link's frame (default: its tip) and the tool angle
 //! is `θ_n + tool_angle`.
 //!
@@ -27,6 +30,11 @@ pub enum Elbow {
     /// The elbow joint lies below the shoulder–wrist line.
     Down,
 }
+
+/// Default velocity scale `ω_c` of the smoothed Coulomb friction, rad/s. `tanh(q̇/ω_c)` reaches
+/// 96 % of the Coulomb level at 2ω_c; its slope at rest, `f_c/ω_c`, is the largest damping the
+/// friction adds, which keeps the plant's RK4 step accurate (docs/theory.md §2).
+pub const DEFAULT_COULOMB_VELOCITY: f64 = 0.05;
 
 /// One link of a planar serial chain and the joint that drives it.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -47,6 +55,10 @@ pub struct Link {
     pub rotor_inertia: f64,
     /// Viscous friction coefficient, N·m·s/rad.
     pub friction: f64,
+    /// Coulomb friction level `f_c`, N·m.
+    pub coulomb: f64,
+    /// Velocity scale `ω_c` of the smoothed Coulomb term `f_c tanh(q̇/ω_c)`, rad/s.
+    pub coulomb_velocity: f64,
 }
 
 impl Link {
@@ -61,7 +73,19 @@ impl Link {
             gear_ratio,
             rotor_inertia,
             friction: 0.0,
+            coulomb: 0.0,
+            coulomb_velocity: DEFAULT_COULOMB_VELOCITY,
         }
+    }
+
+    /// Joint friction torque `b q̇ + f_c tanh(q̇/ω_c)`, N·m.
+    #[inline]
+    pub fn friction_torque(&self, qd: f64) -> f64 {
+        let mut t = self.friction * qd;
+        if self.coulomb > 0.0 {
+            t += self.coulomb * (qd / self.coulomb_velocity).tanh();
+        }
+        t
     }
 
     /// Reflected rotor inertia `Ge² I_m`.
@@ -136,6 +160,8 @@ impl ArmModel {
                 ("gear_ratio", l.gear_ratio),
                 ("rotor_inertia", l.rotor_inertia),
                 ("friction", l.friction),
+                ("coulomb", l.coulomb),
+                ("coulomb_velocity", l.coulomb_velocity),
             ];
             for (name, v) in fin {
                 if !v.is_finite() {
@@ -174,6 +200,20 @@ impl ArmModel {
                     format!("{p}.friction"),
                     "must be non-negative",
                     l.friction,
+                ));
+            }
+            if l.coulomb < 0.0 {
+                return Err(bad(
+                    format!("{p}.coulomb"),
+                    "must be non-negative",
+                    l.coulomb,
+                ));
+            }
+            if l.coulomb > 0.0 && l.coulomb_velocity <= 0.0 {
+                return Err(bad(
+                    format!("{p}.coulomb_velocity"),
+                    "must be positive when coulomb > 0",
+                    l.coulomb_velocity,
                 ));
             }
         }
@@ -227,7 +267,7 @@ pub struct ArmData {
     pub coriolis: DMatrix<f64>,
     /// Gravity torque (n).
     pub gravity: DVector<f64>,
-    /// Bias `C q̇ + G + B q̇` (n).
+    /// Bias `C q̇ + G + B(q̇)` (n).
     pub bias: DVector<f64>,
     /// Spatial motion subspaces (ω, v_x, v_z at the world origin) per joint (n).
     pub(crate) s: Vec<[f64; 3]>,

@@ -12,7 +12,8 @@
 //! the joint's `<dynamics>`-adjacent `<transmission>`-free convention used by Pinocchio's
 //! `armature`: a comment and the `etcoop:armature` attribute-free element is not standard, so it is
 //! written as an XML comment with the value; tools that model rotor inertia (MuJoCo `armature`,
-//! Pinocchio `model.armature`) must set it from there. Viscous friction goes to `<dynamics damping>`.
+//! Pinocchio `model.armature`) must set it from there. Viscous friction goes to `<dynamics damping>`, the Coulomb level `f_c` to `<dynamics friction>`
+//! (etcoop smooths it as `f_c tanh(q̇/ω_c)`; URDF consumers typically use the unsmoothed level).
 //! The tool point is a fixed `tool` link.
 //!
 //! MuJoCo requires each inertia to satisfy the triangle inequality (`ixx + iyy ≥ izz` and its
@@ -84,11 +85,12 @@ pub fn arm_to_urdf(arm: &ArmModel) -> String {
         );
         let _ = writeln!(
             s,
-            r#"  <joint name="joint{}" type="continuous"><parent link="{parent}"/><child link="{link}"/><origin xyz="{} 0 0" rpy="0 {} 0"/><axis xyz="0 -1 0"/><dynamics damping="{}" friction="0"/></joint>"#,
+            r#"  <joint name="joint{}" type="continuous"><parent link="{parent}"/><child link="{link}"/><origin xyz="{} 0 0" rpy="0 {} 0"/><axis xyz="0 -1 0"/><dynamics damping="{}" friction="{}"/></joint>"#,
             j + 1,
             num(prev_len),
             num(-l.offset),
-            num(l.friction)
+            num(l.friction),
+            num(l.coulomb)
         );
         parent = link;
         prev_len = l.length;

@@ -174,12 +174,19 @@ fn bias_and_gravity_match_rnea_and_potential_gradient() {
         let c = coriolis(&arm, &q, &qd);
         let g = DVector::from_vec(gravity(&arm, &q));
         let qdv = DVector::from_column_slice(&qd);
-        let b = DVector::from_iterator(n, arm.links.iter().zip(&qd).map(|(l, v)| l.friction * v));
+        // B(q̇) written out independently of `Link::friction_torque`.
+        let b = DVector::from_iterator(
+            n,
+            arm.links
+                .iter()
+                .zip(&qd)
+                .map(|(l, v)| l.friction * v + l.coulomb * (v / l.coulomb_velocity).tanh()),
+        );
         let ours = &c * &qdv + &g + b;
         let rn = DVector::from_vec(inverse_dynamics(&arm, &q, &qd, &zero, G));
         let e = (&ours - &rn).abs().max();
         worst_bias = worst_bias.max(e);
-        assert!(e < 1e-10, "case {case}: |Cq̇ + G + Bq̇ − RNEA| = {e:e}");
+        assert!(e < 1e-10, "case {case}: |Cq̇ + G + B(q̇) − RNEA| = {e:e}");
         let rg = DVector::from_vec(inverse_dynamics(&arm, &q, &zero, &zero, G));
         let e = (&g - &rg).abs().max();
         worst_g = worst_g.max(e);
@@ -241,7 +248,10 @@ fn energy_is_conserved_by_forward_dynamics() {
     let h = 1e-6;
     let mut worst: f64 = 0.0;
     for (case, (mut arm, q, qd, _)) in arms(0xE6).into_iter().enumerate() {
-        arm.links.iter_mut().for_each(|l| l.friction = 0.0);
+        arm.links.iter_mut().for_each(|l| {
+            l.friction = 0.0;
+            l.coulomb = 0.0;
+        });
         let n = arm.dof();
         let m = mass(&arm, &q);
         let zero = vec![0.0; n];

@@ -318,6 +318,10 @@ fn check_structure(arm: &ArmModel, text: &str) -> (HashMap<String, Elem>, Vec<El
             joint.child("dynamics").unwrap().floats("damping")[0],
             l.friction
         );
+        assert_eq!(
+            joint.child("dynamics").unwrap().floats("friction")[0],
+            l.coulomb
+        );
     }
     (links, order, comments)
 }

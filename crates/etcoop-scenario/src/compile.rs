@@ -125,6 +125,8 @@ pub fn compile(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
                     gear_ratio: l.gear_ratio,
                     rotor_inertia: l.rotor_inertia,
                     friction: l.friction,
+                    coulomb: l.coulomb,
+                    coulomb_velocity: l.coulomb_velocity,
                 })
                 .collect(),
             tool_offset: a

@@ -251,9 +251,15 @@ pub struct LinkSpec {
     /// Rotor inertia, kg·m².
     #[serde(default)]
     pub rotor_inertia: f64,
-    /// Viscous friction, N·m·s/rad.
+    /// Viscous friction b, N·m·s/rad.
     #[serde(default)]
     pub friction: f64,
+    /// Coulomb friction level f_c, N·m (smoothed: `f_c tanh(q̇/ω_c)`).
+    #[serde(default)]
+    pub coulomb: f64,
+    /// Velocity scale ω_c of the smoothed Coulomb friction, rad/s.
+    #[serde(default = "default_coulomb_velocity")]
+    pub coulomb_velocity: f64,
     /// Joint angle offset, rad.
     #[serde(default)]
     pub offset: f64,
@@ -261,6 +267,9 @@ pub struct LinkSpec {
 
 fn one() -> f64 {
     1.0
+}
+fn default_coulomb_velocity() -> f64 {
+    etcoop_model::arm::DEFAULT_COULOMB_VELOCITY
 }
 
 /// The controller section.

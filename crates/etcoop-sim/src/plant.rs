@@ -235,8 +235,9 @@ impl Plant {
         e + 0.5 * (mo[0] * xod[0] * xod[0] + mo[1] * xod[1] * xod[1] + mo[2] * xod[2] * xod[2])
     }
 
-    /// Potential energy of arms and object (gravity along −z).
-    pub fn potential_energy(&self) -> f64 {
+    /// Potential energy of arms and object (gravity along −z) at the state of the last
+    /// evaluation; `y` supplies the object height.
+    pub fn potential_energy(&self, y: &[f64]) -> f64 {
         let g = self.model.gravity;
         let mut e = 0.0;
         for (a, d) in self.model.arms.iter().zip(&self.ws.arms) {
@@ -244,6 +245,21 @@ impl Plant {
                 e += l.mass * g * c[1];
             }
         }
-        e
+        let (_, _, xo, _) = self.split(y);
+        e + self.model.object.mass * g * xo[1]
+    }
+
+    /// Power dissipated by joint friction, `q̇ᵀ B(q̇)` (W), at state `y`.
+    pub fn friction_power(&self, y: &[f64]) -> f64 {
+        let (_, qd, _, _) = self.split(y);
+        let mut p = 0.0;
+        let mut o = 0;
+        for a in &self.model.arms {
+            for (j, l) in a.links.iter().enumerate() {
+                p += qd[o + j] * l.friction_torque(qd[o + j]);
+            }
+            o += a.dof();
+        }
+        p
     }
 }

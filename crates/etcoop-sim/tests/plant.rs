@@ -239,3 +239,76 @@ fn divergence_is_reported_not_written_as_nan() {
         assert!(sum.max_constraint_residual_m.is_finite());
     }
 }
+
+/// Coulomb friction `f_c tanh(q̇/ω_c)` (plus viscous `b q̇`) in the plant, with the default
+/// regularisation `ω_c` (theory §2): the passive chain of `paper-passive` (falls and swings, so
+/// the joint velocities cross zero) with `b = 0.5 N·m·s/rad`, `f_c = 1 N·m` on every joint.
+/// - RK4 accuracy: the 1 ms step (the plant's default) against a 0.1 ms reference over 1 s:
+///   max |Δq| ≤ 1e-6 rad (measured 4.3e-9 rad; with ω_c = 0.01 rad/s it is 1.0e-5 rad and with
+///   0.002 rad/s 1.8e-3 rad, which is why the default is 0.05 rad/s);
+/// - energy balance (a physical invariant): `E(t) − E(0) = −∫ q̇ᵀB(q̇) dt` within 1e-8 of the
+///   dissipated energy (trapezoidal quadrature at 0.1 ms; measured 6.9e-12 relative, 36.5 J);
+/// - friction dissipates: at 1 s the chain keeps less than 90 % of the frictionless run's kinetic
+///   energy (measured 0.0009 J vs 27.1 J: the chain is nearly held by Coulomb friction).
+#[test]
+fn coulomb_friction_dissipates_and_rk4_stays_accurate() {
+    let fric = [
+        "plant.min_sigma=1e-9",
+        "arms.0.links.0.friction=0.5",
+        "arms.0.links.1.friction=0.5",
+        "arms.0.links.2.friction=0.5",
+        "arms.1.links.0.friction=0.5",
+        "arms.1.links.1.friction=0.5",
+        "arms.1.links.2.friction=0.5",
+        "arms.0.links.0.coulomb=1.0",
+        "arms.0.links.1.coulomb=1.0",
+        "arms.0.links.2.coulomb=1.0",
+        "arms.1.links.0.coulomb=1.0",
+        "arms.1.links.1.coulomb=1.0",
+        "arms.1.links.2.coulomb=1.0",
+    ];
+    let run = |h: f64, with_friction: bool| {
+        let c = load(
+            "paper-passive",
+            &sets(if with_friction { &fric } else { &fric[..1] }),
+        )
+        .unwrap();
+        let mut plant = c.plant();
+        let mut y = plant.initial_state(c.run.x0, c.run.v0).unwrap();
+        let tau = vec![0.0; plant.nj()];
+        let energy = |p: &mut etcoop_sim::plant::Plant, y: &[f64]| {
+            let k = p.kinetic_energy(y);
+            k + p.potential_energy(y)
+        };
+        let e0 = energy(&mut plant, &y);
+        let mut rk = Rk4::new(plant.state_len(), h);
+        let steps = (1.0 / h).round() as usize;
+        let mut dissipated = 0.0;
+        let mut p_prev = plant.friction_power(&y);
+        for s in 0..steps {
+            let t = s as f64 * h;
+            rk.integrate(&mut plant, t, t + h, &mut y, &tau).unwrap();
+            let p = plant.friction_power(&y);
+            dissipated += 0.5 * h * (p + p_prev);
+            p_prev = p;
+        }
+        let e1 = energy(&mut plant, &y);
+        let kin = plant.kinetic_energy(&y);
+        (y, e1 - e0, dissipated, kin)
+    };
+    let (y_coarse, _, _, kin_fric) = run(1e-3, true);
+    let (y_fine, de, diss, _) = run(1e-4, true);
+    let (_, _, _, kin_free) = run(1e-3, false);
+    let nj = 6;
+    let dq = (0..nj)
+        .map(|j| (y_coarse[j] - y_fine[j]).abs())
+        .fold(0.0, f64::max);
+    let balance = (de + diss).abs() / diss;
+    println!(
+        "friction: max |Δq| (1 ms vs 0.1 ms) = {dq:.3e} rad; ΔE = {de:.6} J, dissipated = {diss:.6} J, \
+         balance error = {balance:.3e}; kinetic energy at 1 s {kin_fric:.4} J vs {kin_free:.4} J without friction"
+    );
+    assert!(dq <= 1e-6, "RK4 at 1 ms differs from 0.1 ms by {dq:e} rad");
+    assert!(balance <= 1e-8, "energy balance error {balance:e}");
+    assert!(diss > 0.0 && kin_fric < 0.9 * kin_free);
+}

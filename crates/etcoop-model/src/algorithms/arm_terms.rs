@@ -1,6 +1,6 @@
 //! Everything per arm that the plant and the controllers need at one state, in one pass:
 //! kinematics, tool Jacobian `J_i`, `J̇_i q̇_i`, mass matrix `M_i` (CRBA), bias
-//! `h_i = C_i q̇_i + G_i + B_i q̇_i` (RNEA with q̈ = 0), the grasp blocks `W_iᵀ`, and the grasp
+//! `h_i = C_i q̇_i + G_i + B_i(q̇_i)` (RNEA with q̈ = 0), the grasp blocks `W_iᵀ`, and the grasp
 //! errors `ε_i = x_{e,i} − g_i(x_o)` (angle wrapped), `ε̇_i = J_i q̇_i − W_iᵀ ẋ_o`. No allocation.
 use super::crba::mass_matrix;
 use super::forward_kinematics::update_kinematics;

@@ -1,7 +1,7 @@
 //! Closed-chain forward dynamics of `k` arms rigidly holding one object (theory §4).
 //!
 //! Unknowns `q̈, ẍ_o, F`. Equations:
-//! - arms: `M_r q̈ + h + τ_d = τ − Jᵀ F`, `h = C_r q̇ + G_r + B_r q̇` (RNEA with q̈ = 0);
+//! - arms: `M_r q̈ + h + τ_d = τ − Jᵀ F`, `h = C_r q̇ + G_r + B_r(q̇)` (RNEA with q̈ = 0; `B_r` viscous + smoothed Coulomb);
 //! - object: `M_o ẍ_o + G_o = W F`;
 //! - grasp constraint with Baumgarte stabilisation: `ε̈ + K_d ε̇ + K_p ε = 0`, i.e.
 //!   `J q̈ + J̇ q̇ − Wᵀ ẍ_o − Ẇᵀ ẋ_o = −K_d ε̇ − K_p ε`.

@@ -5,7 +5,7 @@
 //! `F = W†(M_o ẍ_o + G_o) + F_I` premultiplied by `ηᵀ` (using `ηᵀJᵀ = W`, `W W† = I`,
 //! `W F_I = 0`) give
 //! `M̄ ẍ_o = ηᵀ(τ − τ_d − h_t)`, `M̄ = ηᵀ M_r η + M_o`, `h_t = M_r q̈_0 + h + Jᵀ W† G_o`,
-//! where `h = C_r q̇ + G_r + B_r q̇`. This is an independent formulation of the object motion: it
+//! where `h = C_r q̇ + G_r + B_r(q̇)`. This is an independent formulation of the object motion: it
 //! must agree with [`closed_chain_dynamics`](super::closed_chain::closed_chain_dynamics) at any
 //! state that satisfies the grasp constraints. Needs square arm Jacobians (n_i = 3); the
 //! singularity-robust inverse may replace `J_i⁻¹`.

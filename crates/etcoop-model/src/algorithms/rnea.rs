@@ -1,10 +1,10 @@
 //! Recursive Newton–Euler inverse dynamics (Featherstone 2008, §5.3) in planar spatial algebra at
-//! the world origin: `τ = M(q) q̈ + C(q, q̇) q̇ + G(q) + B q̇`.
+//! the world origin: `τ = M(q) q̈ + C(q, q̇) q̇ + G(q) + B(q̇)`, `B_j(q̇) = b_j q̇_j + f_c,j tanh(q̇_j/ω_c,j)`.
 //!
 //! Forward pass: `v_j = v_{j−1} + S_j q̇_j`, `a_j = a_{j−1} + S_j q̈_j + (v_j ×ₘ S_j) q̇_j`,
 //! with `a_0 = (0, 0, g)` (the base accelerates upwards to represent gravity along −z).
 //! Body force `f_j = I_j a_j + v_j ×_f (I_j v_j)`. Backward pass: `f^c_j = f_j + f^c_{j+1}`,
-//! `τ_j = S_jᵀ f^c_j + Ge_j² I_{m,j} q̈_j + b_j q̇_j`.
+//! `τ_j = S_jᵀ f^c_j + Ge_j² I_{m,j} q̈_j + B_j(q̇_j)`.
 //! Planar cross products (motion `m = (ω, v)`, force `F = (n, f)`):
 //! `m ×ₘ m' = (0, −ω v'_z + ω' v_z, ω v'_x − ω' v_x)`, `m ×_f F = (v_x f_z − v_z f_x, −ω f_z, ω f_x)`.
 //! Requires forward kinematics first. O(n).
@@ -74,6 +74,6 @@ pub(crate) fn rnea_prepared(
             fc[k] += data.f[j][k];
         }
         let l = &model.links[j];
-        tau[j] = dot3(data.s[j], fc) + l.reflected_inertia() * qdd[j] + l.friction * qd[j];
+        tau[j] = dot3(data.s[j], fc) + l.reflected_inertia() * qdd[j] + l.friction_torque(qd[j]);
     }
 }

@@ -67,7 +67,8 @@ impl Rng {
 
 /// A random link: length 0.1–0.4 m, mass 0.2–3 kg, centre of mass anywhere along the link with a
 /// perpendicular component up to ±0.05 m, inertia 1e-4–0.05 kg m², gear ratio 1–150, rotor
-/// inertia 0–1e-5 kg m² (reflected up to ≈0.2 kg m²), friction 0–0.5 N m s, offset ±π.
+/// inertia 0–1e-5 kg m² (reflected up to ≈0.2 kg m²), viscous friction 0–0.5 N m s, Coulomb friction 0–1 N m with velocity scale 0.01–0.1 rad/s,
+/// offset ±π.
 pub fn random_link(rng: &mut Rng) -> Link {
     let length = rng.range(0.1, 0.4);
     Link {
@@ -79,6 +80,8 @@ pub fn random_link(rng: &mut Rng) -> Link {
         gear_ratio: rng.range(1.0, 150.0),
         rotor_inertia: rng.range(0.0, 1e-5),
         friction: rng.range(0.0, 0.5),
+        coulomb: rng.range(0.0, 1.0),
+        coulomb_velocity: rng.range(0.01, 0.1),
     }
 }
 
