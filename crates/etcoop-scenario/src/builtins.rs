@@ -72,7 +72,18 @@ pub fn source(name_or_path: &str) -> Result<(String, String), ScenarioError> {
     if let Some(b) = BUILTINS.iter().find(|b| b.0 == name_or_path) {
         return Ok((format!("built-in `{}`", b.0), b.2.to_string()));
     }
+    let not_found =
+        |e: std::io::Error| ScenarioError::NotFound(name_or_path.to_string(), e.to_string());
+    let len = std::fs::metadata(name_or_path).map_err(not_found)?.len();
+    let limit = crate::validate::MAX_FILE_BYTES;
+    if len > limit {
+        return Err(ScenarioError::Parse {
+            origin: name_or_path.to_string(),
+            message: format!("file of {len} bytes exceeds the limit of {limit} bytes"),
+            line: None,
+        });
+    }
     std::fs::read_to_string(name_or_path)
         .map(|t| (name_or_path.to_string(), t))
-        .map_err(|e| ScenarioError::NotFound(name_or_path.to_string(), e.to_string()))
+        .map_err(not_found)
 }

@@ -1,6 +1,8 @@
 //! Spec → runnable scenario. All validation happens here, once (style.md §2).
 use crate::error::ScenarioError;
 use crate::spec::{ControllerSpec, Evaluation, ScenarioSpec, TriggerSpec};
+pub use crate::validate::{field, finite, gains, non_negative, positive, unit_open};
+use crate::validate::{MAX_ARMS, MAX_INTERFERER_DECISIONS, MAX_PLANT_STEPS, MAX_SAMPLES};
 use etcoop_model::{ArmModel, Grasp, Link, ModelError, ObjectModel, SystemModel};
 use etcoop_sim::controllers::adaptive_backstepping::{
     Backstepping, BacksteppingParams, InitialEstimate, RegressorKind, Variant,
@@ -10,6 +12,7 @@ use etcoop_sim::controllers::passive::Passive;
 use etcoop_sim::controllers::Controller;
 use etcoop_sim::disturbance::Disturbance;
 use etcoop_sim::plant::{DivergenceLimits, Plant};
+use etcoop_sim::reference::Trajectory;
 use etcoop_sim::triggers::{
     dynamic::Dynamic, fixed::Fixed, lyapunov::Lyapunov, relative::Relative,
     state_error::StateError, switching::Switching, time_triggered::TimeTriggered, TriggerRule,
@@ -29,34 +32,6 @@ pub struct Compiled {
     pub limits: DivergenceLimits,
 }
 
-fn field(field: impl Into<String>, message: impl Into<String>) -> ScenarioError {
-    ScenarioError::Field {
-        origin: String::new(),
-        field: field.into(),
-        message: message.into(),
-    }
-}
-
-fn positive(name: &str, v: f64) -> Result<(), ScenarioError> {
-    if v.is_finite() && v > 0.0 {
-        Ok(())
-    } else {
-        Err(field(name, format!("must be positive and finite, got {v}")))
-    }
-}
-
-fn finite(name: &str, vs: &[f64]) -> Result<(), ScenarioError> {
-    for (i, v) in vs.iter().enumerate() {
-        if !v.is_finite() {
-            return Err(field(
-                format!("{name}[{i}]"),
-                format!("must be finite, got {v}"),
-            ));
-        }
-    }
-    Ok(())
-}
-
 fn model_error(e: ModelError) -> ScenarioError {
     match e {
         ModelError::InvalidParameter {
@@ -64,23 +39,34 @@ fn model_error(e: ModelError) -> ScenarioError {
             reason,
             value,
         } => field(f, format!("{reason}, got {value}")),
-        ModelError::Unreachable { arm, .. } => field(
+        ModelError::Unreachable { arm, .. } | ModelError::Singular { arm, .. } => field(
             format!("object.initial_pose (arm {})", arm + 1),
-            e.to_string(),
-        ),
-        ModelError::Singular { arm, .. } => field(
-            format!("object.initial_pose (arm {})", arm + 1),
-            e.to_string(),
+            format!("{e}; {}", depends_on(arm)),
         ),
         other => field("(model)", other.to_string()),
     }
 }
 
-/// Validate and compile a spec.
-pub fn compile(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
-    positive("duration", spec.duration)?;
-    positive("sample_time", spec.sample_time)?;
-    positive("plant_step", spec.plant_step)?;
+/// The fields the start configuration of arm `arm` depends on (named in coupled errors).
+fn depends_on(arm: usize) -> String {
+    let a = format!("arms[{arm}]");
+    format!(
+        "it depends on object.initial_pose, {a}.base, {a}.base_angle, {a}.links, {a}.tool_offset, \
+         {a}.tool_angle, {a}.grasp.point, {a}.grasp.angle"
+    )
+}
+
+/// Duration, sample time and plant step: whole samples, bounded work (limits table).
+fn check_timing(spec: &ScenarioSpec) -> Result<(), ScenarioError> {
+    if spec.sample_time > spec.duration {
+        return Err(field(
+            "sample_time",
+            format!(
+                "must not exceed duration ({} s), got {}",
+                spec.duration, spec.sample_time
+            ),
+        ));
+    }
     if spec.plant_step > spec.sample_time {
         return Err(field(
             "plant_step",
@@ -90,16 +76,58 @@ pub fn compile(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
             ),
         ));
     }
-    if spec.duration / spec.sample_time > 1e7 {
+    let samples = spec.duration / spec.sample_time;
+    if samples > MAX_SAMPLES {
         return Err(field(
             "duration",
-            "more than 1e7 samples: shorten the run or increase sample_time",
+            format!(
+                "{samples:.3e} samples (duration / sample_time) exceed the limit of {MAX_SAMPLES:e}: shorten the run or increase sample_time"
+            ),
         ));
     }
+    if (samples - samples.round()).abs() > 1e-6 * samples.max(1.0) {
+        return Err(field(
+            "duration",
+            format!(
+                "must be a whole number of sample_time periods, got {} / {} = {samples}",
+                spec.duration, spec.sample_time
+            ),
+        ));
+    }
+    let steps = spec.duration / spec.plant_step;
+    if steps > MAX_PLANT_STEPS {
+        return Err(field(
+            "plant_step",
+            format!(
+                "{steps:.3e} plant steps (duration / plant_step) exceed the limit of {MAX_PLANT_STEPS:e}"
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// Validate and compile a spec.
+pub fn compile(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
+    crate::validate::name("name", &spec.name)?;
+    positive("duration", spec.duration)?;
+    positive("sample_time", spec.sample_time)?;
+    positive("plant_step", spec.plant_step)?;
+    check_timing(&spec)?;
     finite("object.initial_pose", &spec.object.initial_pose)?;
     finite("object.initial_velocity", &spec.object.initial_velocity)?;
     if spec.arms.is_empty() {
         return Err(field("arms", "at least one arm is needed"));
+    }
+    if spec.arms.len() > MAX_ARMS {
+        return Err(field(
+            "arms",
+            format!("{} arms exceed the limit of {MAX_ARMS}", spec.arms.len()),
+        ));
+    }
+    for (i, a) in spec.arms.iter().enumerate() {
+        if !a.name.is_empty() {
+            crate::validate::name(&format!("arms[{i}].name"), &a.name)?;
+        }
     }
     let arms: Vec<ArmModel> = spec
         .arms
@@ -192,10 +220,11 @@ pub fn compile(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
         ("plant.max_constraint_error", limits.max_constraint_error),
         ("plant.max_object_excursion", limits.max_object_excursion),
         ("plant.max_joint_speed", limits.max_joint_speed),
-        ("plant.min_sigma", limits.min_sigma),
     ] {
         positive(n, v)?;
     }
+    non_negative("plant.min_sigma", limits.min_sigma)?;
+    check_initial_speed(&model, &spec, &limits)?;
     check_controller(&spec.controller)?;
     let force = match &spec.controller {
         ControllerSpec::Ab(p) | ControllerSpec::Auab(p) | ControllerSpec::Proposed(p) => {
@@ -233,9 +262,8 @@ pub fn compile(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
             ));
         }
     }
-    spec.network
-        .build(spec.seed)
-        .map_err(|m| field("network", m))?;
+    spec.network.validate().map_err(|(f, m)| field(f, m))?;
+    check_interference(&spec)?;
     let run = RunConfig {
         scenario: spec.name.clone(),
         duration: spec.duration,
@@ -249,26 +277,132 @@ pub fn compile(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
         sensors: spec.sensors,
         seed: spec.seed,
     };
-    Ok(Compiled {
+    let c = Compiled {
         spec,
         model,
         run,
         limits,
-    })
+    };
+    check_reference(&c)?;
+    check_trigger_signals(&c)?;
+    Ok(c)
 }
 
-/// `controller.<name>[i]` must be finite and ≥ 0 (or > 0 with `strict`).
-fn gains(name: &str, vs: &[f64], strict: bool) -> Result<(), ScenarioError> {
-    for (i, v) in vs.iter().enumerate() {
-        if !v.is_finite() || *v < 0.0 || (strict && *v == 0.0) {
-            let what = if strict { "positive" } else { "non-negative" };
-            let path = if vs.len() == 1 {
-                format!("controller.{name}")
-            } else {
-                format!("controller.{name}[{i}]")
-            };
-            return Err(field(path, format!("must be {what} and finite, got {v}")));
+/// The start must not already exceed the joint-speed limit.
+fn check_initial_speed(
+    model: &SystemModel,
+    spec: &ScenarioSpec,
+    limits: &DivergenceLimits,
+) -> Result<(), ScenarioError> {
+    let x0 = spec.object.initial_pose;
+    let q = model.grasp_configuration(x0).map_err(model_error)?;
+    let qd = model.grasp_velocity(&q, x0, spec.object.initial_velocity);
+    if let Some(v) = qd
+        .iter()
+        .map(|v| v.abs())
+        .find(|v| v.is_nan() || *v > limits.max_joint_speed)
+    {
+        return Err(field(
+            "object.initial_velocity",
+            format!(
+                "needs a joint speed of {v:.3e} rad/s at the start, above plant.max_joint_speed = {}",
+                limits.max_joint_speed
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// Interference send decisions over the run are bounded (each one can queue a frame).
+fn check_interference(spec: &ScenarioSpec) -> Result<(), ScenarioError> {
+    if let crate::network::NetworkSpec::Wlan(w) = &spec.network {
+        let decisions: f64 = w.interferers.iter().map(|i| spec.duration / i.period).sum();
+        if decisions > MAX_INTERFERER_DECISIONS {
+            return Err(field(
+                "network.interferers",
+                format!(
+                    "{decisions:.3e} interference send decisions (duration / period, summed) exceed the limit of {MAX_INTERFERER_DECISIONS:e}: increase the periods"
+                ),
+            ));
         }
+    }
+    Ok(())
+}
+
+/// Controllers that track the reference: it must be sampled well (Nyquist) and stay within
+/// every arm's reach and within `plant.max_object_excursion` of the start.
+fn check_reference(c: &Compiled) -> Result<(), ScenarioError> {
+    let Some(r) = &c.spec.reference else {
+        return Ok(());
+    };
+    if let Trajectory::Lemniscate { rate, .. } = r {
+        // z_d has frequency 2ω.
+        let nyquist = std::f64::consts::PI / (2.0 * c.spec.sample_time);
+        if rate.abs() >= nyquist {
+            return Err(field(
+                "reference.rate",
+                format!(
+                    "|rate| must be below pi / (2 sample_time) = {nyquist:.4} rad/s (z_d has frequency 2 rate), got {rate}"
+                ),
+            ));
+        }
+    }
+    if matches!(
+        c.spec.controller,
+        ControllerSpec::None | ControllerSpec::GravityCompensation { .. }
+    ) {
+        return Ok(());
+    }
+    let n = (c.run.duration / c.run.sample_time).round() as usize;
+    let stride = n.div_ceil(10_000).max(1);
+    let x0 = c.run.x0;
+    for k in (0..=n).step_by(stride) {
+        let t = k as f64 * c.run.sample_time;
+        let x = r.eval(t).x;
+        let ex = ((x[0] - x0[0]).powi(2) + (x[1] - x0[1]).powi(2)).sqrt();
+        if ex > c.limits.max_object_excursion {
+            return Err(field(
+                "reference",
+                format!(
+                    "the desired pose at t = {t} s is {ex:.3e} m from the start, beyond plant.max_object_excursion = {}",
+                    c.limits.max_object_excursion
+                ),
+            ));
+        }
+        for (i, (arm, g)) in c.model.arms.iter().zip(&c.model.grasps).enumerate() {
+            let target = etcoop_model::algorithms::grasp_map::grasp_pose(x, g);
+            if let Err(e) =
+                etcoop_model::algorithms::inverse_kinematics::inverse_kinematics_3r(arm, i, target)
+            {
+                return Err(field(
+                    "reference",
+                    format!(
+                        "the desired pose {x:?} at t = {t} s is out of reach of arm {}: {e}; {} and reference.*",
+                        i + 1,
+                        depends_on(i)
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Rules that read the controller's Lyapunov signals need a controller that exposes them.
+fn check_trigger_signals(c: &Compiled) -> Result<(), ScenarioError> {
+    if matches!(
+        c.spec.trigger,
+        TriggerSpec::Lyapunov(_) | TriggerSpec::Dynamic(_)
+    ) && c.controller().signals().is_none()
+    {
+        return Err(field(
+            "trigger.kind",
+            format!(
+                "`{}` needs a controller that exposes its Lyapunov signals (proposed, ab, auab, et-smc, et-ac), got controller.kind = `{}`",
+                c.trigger().name(),
+                c.controller().name()
+            ),
+        ));
     }
     Ok(())
 }
@@ -308,13 +442,13 @@ fn check_backstepping(p: &BacksteppingParams) -> Result<(), ScenarioError> {
         ("adaptation.bound", p.adaptation.bound),
         ("phi_norm_scale", p.phi_norm_scale),
     ] {
-        if n == "damping_max" && v == f64::INFINITY {
-            continue;
-        }
         gains(n, &[v], false)?;
     }
     gains("delta", &[p.delta], true)?;
     check_force(&p.force)?;
+    if let Some(sr) = &p.sr_inverse {
+        crate::validate::sr_inverse("controller.sr_inverse", sr)?;
+    }
     if p.regressor == RegressorKind::Cooperative
         && p.initial_estimate == InitialEstimate::Zero
         && p.adaptation.bound < 1.0
@@ -344,6 +478,9 @@ fn check_ac(p: &etcoop_sim::controllers::et_ac::EtAcParams) -> Result<(), Scenar
     gains("gamma", &[p.gamma], false)?;
     gains("bound", &[p.bound], false)?;
     check_force(&p.force)?;
+    if let Some(sr) = &p.sr_inverse {
+        crate::validate::sr_inverse("controller.sr_inverse", sr)?;
+    }
     check_model_error(p.model_error)
 }
 
@@ -373,11 +510,14 @@ fn check_trigger(t: &TriggerSpec) -> Result<(), ScenarioError> {
         TriggerSpec::Lyapunov(p) => {
             unit("xi", p.xi)?;
             nonneg("epsilon", p.epsilon)?;
+            nonneg("xi_f", p.xi_f)?;
             nonneg("epsilon_f", p.epsilon_f)
         }
         TriggerSpec::Dynamic(p) => {
             unit("xi", p.base.xi)?;
             nonneg("epsilon", p.base.epsilon)?;
+            nonneg("xi_f", p.base.xi_f)?;
+            nonneg("epsilon_f", p.base.epsilon_f)?;
             positive("trigger.lambda", p.lambda)?;
             positive("trigger.theta", p.theta)?;
             nonneg("nu0", p.nu0)

@@ -8,10 +8,13 @@
 
 pub mod builtins;
 pub mod compile;
+pub mod decode;
 pub mod error;
 pub mod network;
 pub mod overrides;
+pub mod range;
 pub mod spec;
+pub mod validate;
 
 pub use compile::{compile, Compiled};
 pub use error::ScenarioError;
@@ -19,7 +22,13 @@ pub use error::ScenarioError;
 /// Load a scenario by built-in name or file path, apply `key=value` overrides, compile.
 pub fn load(name_or_path: &str, sets: &[String]) -> Result<Compiled, ScenarioError> {
     let (origin, text) = builtins::source(name_or_path)?;
-    let mut value: toml::Value = toml::from_str(&text).map_err(|e| ScenarioError::Parse {
+    load_text(&origin, &text, sets)
+}
+
+/// [`load`] from the TOML text itself; `origin` names it in errors (a file name, `built-in x`).
+pub fn load_text(origin: &str, text: &str, sets: &[String]) -> Result<Compiled, ScenarioError> {
+    let origin = origin.to_string();
+    let mut value: toml::Value = toml::from_str(text).map_err(|e| ScenarioError::Parse {
         origin: origin.clone(),
         message: one_line(e.message()),
         line: e.span().map(|s| text[..s.start].lines().count().max(1)),

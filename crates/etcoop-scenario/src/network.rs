@@ -14,6 +14,7 @@
 //! period = 1e-3              # s
 //! bits = 80                  # payload per frame
 //! ```
+use crate::decode::{self, FieldError, Kinds};
 use etcoop_net::{
     BernoulliChannel, BernoulliParams, Channel, DelayChannel, DelayParams, GilbertElliottChannel,
     GilbertElliottParams, IdealChannel, InterfererParams, NetError, NodePos, Wlan, WlanParams,
@@ -106,49 +107,81 @@ fn default_bits() -> u32 {
     80
 }
 
-fn take<T: for<'de> Deserialize<'de>>(t: &mut toml::Table, key: &str) -> Result<Option<T>, String> {
-    match t.remove(key) {
-        None => Ok(None),
-        Some(v) => v
-            .try_into()
-            .map(Some)
-            .map_err(|e: toml::de::Error| format!("{key}: {}", e.message().trim())),
+impl TryFrom<toml::Table> for WlanSpec {
+    type Error = String;
+    fn try_from(t: toml::Table) -> Result<Self, String> {
+        WlanSpec::from_table(t, "").map_err(
+            |(f, m)| {
+                if f.is_empty() {
+                    m
+                } else {
+                    format!("{f}: {m}")
+                }
+            },
+        )
     }
 }
 
-impl TryFrom<toml::Table> for WlanSpec {
-    type Error = String;
-    fn try_from(mut t: toml::Table) -> Result<Self, String> {
+impl WlanSpec {
+    /// Decode the `wlan` parameters (the table without `kind`); errors name `path` + the field,
+    /// e.g. `network.interferers[0].bits`.
+    pub fn from_table(mut t: toml::Table, path: &str) -> Result<Self, FieldError> {
         let d = WlanSpec::default();
-        let controller_pos = take(&mut t, "controller_pos")?.unwrap_or(d.controller_pos);
-        let actuator_pos = take(&mut t, "actuator_pos")?.unwrap_or(d.actuator_pos);
+        let mut take_pos = |key: &str, default: [f64; 2]| match t.remove(key) {
+            None => Ok(default),
+            Some(v) => decode::at::<[f64; 2]>(v, &decode::join(path, key)),
+        };
+        let controller_pos = take_pos("controller_pos", d.controller_pos)?;
+        let actuator_pos = take_pos("actuator_pos", d.actuator_pos)?;
         let interferers = match t.remove("interferers") {
             None => Vec::new(),
-            Some(toml::Value::Array(a)) => a
-                .into_iter()
-                .enumerate()
-                .map(|(i, v)| {
-                    v.try_into().map_err(|e: toml::de::Error| {
-                        format!("interferers[{i}]: {}", e.message().trim())
-                    })
-                })
-                .collect::<Result<Vec<InterfererSpec>, String>>()?,
-            Some(other) => {
-                return Err(format!(
-                    "interferers: expected an array of tables, got {}",
-                    other.type_str()
-                ))
-            }
+            Some(v) => decode::at::<Vec<InterfererSpec>>(v, &decode::join(path, "interferers"))?,
         };
-        let params: WlanParams = toml::Value::Table(t)
-            .try_into()
-            .map_err(|e: toml::de::Error| e.message().trim().to_string())?;
+        if interferers.len() > MAX_INTERFERERS {
+            return Err((
+                decode::join(path, "interferers"),
+                format!(
+                    "{} interferers exceed the limit of {MAX_INTERFERERS}",
+                    interferers.len()
+                ),
+            ));
+        }
+        let params: WlanParams = decode::at(toml::Value::Table(t), path)?;
         Ok(WlanSpec {
             params,
             controller_pos,
             actuator_pos,
             interferers,
         })
+    }
+}
+
+/// Most interference nodes of a `wlan` channel.
+pub const MAX_INTERFERERS: usize = 64;
+
+/// `[network]` kinds (one line per [`NetworkSpec`] variant).
+pub const KINDS: Kinds = &[
+    ("ideal", decode::no_params),
+    ("delay", check_delay),
+    ("bernoulli", decode::params::<BernoulliParams>),
+    ("gilbert-elliott", decode::params::<GilbertElliottParams>),
+    ("wlan", check_wlan),
+];
+
+fn check_delay(v: toml::Value, path: &str) -> Result<(), FieldError> {
+    if let Some(j) = v.get("jitter") {
+        decode::tagged(j, &decode::join(path, "jitter"), crate::spec::JITTER_KINDS)?;
+    }
+    decode::params::<DelayParams>(v, path)
+}
+
+fn check_wlan(v: toml::Value, path: &str) -> Result<(), FieldError> {
+    match v {
+        toml::Value::Table(t) => WlanSpec::from_table(t, path).map(|_| ()),
+        other => Err((
+            path.to_string(),
+            format!("expected a table, got {}", other.type_str()),
+        )),
     }
 }
 

@@ -1,6 +1,8 @@
 //! Scenario spec types: what a scenario file says, field for field (docs/scenarios.md).
 //! Every struct denies unknown fields. Defaults are those of the paper's study.
+use crate::decode::{self, params, Kinds};
 use etcoop_model::Elbow;
+use etcoop_sim::controllers::backstepping::BacksteppingParams;
 use etcoop_sim::disturbance::Disturbance;
 use etcoop_sim::reference::Trajectory;
 use serde::Deserialize;
@@ -297,21 +299,183 @@ pub enum ControllerSpec {
 }
 
 /// Expand presets in the value tree (so `--set` can address preset links), then deserialise with
-/// field paths in errors. Returns `(path, message)` on failure.
+/// field paths in errors (two phases, [`crate::decode`]). Returns `(path, message)` on failure.
 pub fn from_value(mut v: toml::Value) -> Result<ScenarioSpec, (String, String)> {
     expand_presets(&mut v)?;
-    serde_path_to_error::deserialize(v).map_err(|e| {
-        let p = e.path().to_string();
-        (
-            if p == "." {
-                "(top level)".to_string()
-            } else {
-                p
-            },
-            e.inner().to_string(),
-        )
+    decode::numbers(&v, "")?;
+    for (key, kinds) in TAGGED {
+        if let Some(t) = v.get(key) {
+            decode::tagged(t, key, kinds)?;
+        }
+    }
+    decode::at(v, "").map_err(|(p, m)| {
+        let p = if p.is_empty() {
+            "(top level)".into()
+        } else {
+            p
+        };
+        (p, m)
     })
 }
+
+/// The tagged sections of a scenario and their kinds (phase 1 of [`from_value`]).
+pub const TAGGED: &[(&str, Kinds)] = &[
+    ("controller", CONTROLLER_KINDS),
+    ("trigger", TRIGGER_KINDS),
+    ("disturbance", DISTURBANCE_KINDS),
+    ("reference", REFERENCE_KINDS),
+    ("network", crate::network::KINDS),
+];
+
+/// `[controller]` kinds (one line per [`ControllerSpec`] variant).
+pub const CONTROLLER_KINDS: Kinds = &[
+    ("none", decode::no_params),
+    (
+        "gravity-compensation",
+        params::<shadow::GravityCompensation>,
+    ),
+    ("ab", params::<BacksteppingParams>),
+    ("auab", params::<BacksteppingParams>),
+    ("proposed", params::<BacksteppingParams>),
+    (
+        "et-smc",
+        params::<etcoop_sim::controllers::sliding_mode::SmcParams>,
+    ),
+    (
+        "et-ac",
+        params::<etcoop_sim::controllers::adaptive::AdaptiveParams>,
+    ),
+];
+
+/// `[trigger]` kinds (one line per [`TriggerSpec`] variant).
+pub const TRIGGER_KINDS: Kinds = &[
+    ("tt", decode::no_params),
+    (
+        "lyapunov",
+        params::<etcoop_sim::triggers::lyapunov::LyapunovParams>,
+    ),
+    ("dynamic", check_dynamic),
+    ("fixed", params::<shadow::Fixed>),
+    ("relative", params::<shadow::Relative>),
+    ("switching", params::<shadow::Switching>),
+    ("state-error", params::<shadow::StateError>),
+];
+
+/// `dynamic` flattens the Lyapunov parameters (serde's `flatten` loses the path): its own
+/// fields and the Lyapunov ones are checked apart.
+fn check_dynamic(v: toml::Value, path: &str) -> Result<(), decode::FieldError> {
+    let mut base = v.as_table().cloned().unwrap_or_default();
+    let mut own = toml::Table::new();
+    for k in ["lambda", "theta", "nu0"] {
+        if let Some(x) = base.remove(k) {
+            own.insert(k.into(), x);
+        }
+    }
+    params::<shadow::DynamicOwn>(toml::Value::Table(own), path)?;
+    params::<etcoop_sim::triggers::lyapunov::LyapunovParams>(toml::Value::Table(base), path)?;
+    params::<etcoop_sim::triggers::dynamic::DynamicParams>(v, path)
+}
+
+/// `[disturbance]` kinds ([`Disturbance`]).
+pub const DISTURBANCE_KINDS: Kinds = &[
+    ("none", decode::no_params),
+    ("paper", params::<shadow::PaperDisturbance>),
+];
+
+/// `[reference]` kinds ([`Trajectory`]).
+pub const REFERENCE_KINDS: Kinds = &[
+    ("hold", params::<shadow::Hold>),
+    ("lemniscate", params::<shadow::Lemniscate>),
+];
+
+/// Field-for-field images of the struct variants, used only to check their fields with paths
+/// (the values are then taken from the real enum). `tests/decode.rs` checks that each accepts
+/// exactly what its variant accepts.
+#[allow(dead_code)]
+mod shadow {
+    use serde::Deserialize;
+
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct GravityCompensation {
+        #[serde(default)]
+        model_error: f64,
+    }
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct DynamicOwn {
+        #[serde(default)]
+        lambda: f64,
+        #[serde(default)]
+        theta: f64,
+        #[serde(default)]
+        nu0: f64,
+    }
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct Fixed {
+        m: f64,
+    }
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct Relative {
+        delta: f64,
+        m1: f64,
+    }
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct Switching {
+        delta: f64,
+        m1: f64,
+        m2: f64,
+        level: f64,
+    }
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct StateError {
+        rho: f64,
+        beta: f64,
+        lipschitz: f64,
+    }
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct PaperDisturbance {
+        #[serde(default)]
+        scale: f64,
+    }
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct Hold {
+        pose: [f64; 3],
+    }
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct Lemniscate {
+        center: [f64; 2],
+        amplitude: f64,
+        #[serde(default)]
+        rate: f64,
+        #[serde(default)]
+        phi: f64,
+    }
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct Uniform {
+        max: f64,
+    }
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct Exponential {
+        mean: f64,
+    }
+}
+
+/// `network.jitter` kinds ([`etcoop_net::Jitter`]).
+pub const JITTER_KINDS: Kinds = &[
+    ("none", decode::no_params),
+    ("uniform", params::<shadow::Uniform>),
+    ("exponential", params::<shadow::Exponential>),
+];
 
 fn expand_presets(v: &mut toml::Value) -> Result<(), (String, String)> {
     let Some(arms) = v.get_mut("arms").and_then(|a| a.as_array_mut()) else {

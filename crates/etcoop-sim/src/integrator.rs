@@ -8,6 +8,9 @@
 use crate::error::SimError;
 use crate::plant::Plant;
 
+/// Most RK4 sub-steps of one `integrate` call.
+pub const MAX_SUBSTEPS: f64 = 1e9;
+
 /// RK4 stage buffers.
 #[derive(Clone, Debug)]
 pub struct Rk4 {
@@ -84,7 +87,16 @@ impl Rk4 {
         if span <= 0.0 {
             return Ok(());
         }
-        let n = ((span / self.h) - 1e-9).ceil().max(1.0) as usize;
+        let nf = ((span / self.h) - 1e-9).ceil().max(1.0);
+        // A step count that does not fit (h subnormal, span huge) is a configuration error;
+        // compile bounds duration / plant_step far below this.
+        if nf.is_nan() || nf > MAX_SUBSTEPS {
+            return Err(SimError::Config(format!(
+                "plant step {} s splits [{t0}, {t1}] into {nf:e} steps (limit {MAX_SUBSTEPS:e})",
+                self.h
+            )));
+        }
+        let n = nf as usize;
         let dt = span / n as f64;
         for s in 0..n {
             let t = t0 + s as f64 * dt;

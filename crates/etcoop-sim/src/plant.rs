@@ -16,7 +16,10 @@ pub struct DivergenceLimits {
     pub max_object_excursion: f64,
     /// Largest admissible joint speed (rad/s).
     pub max_joint_speed: f64,
-    /// Smallest admissible singular value of a tool Jacobian.
+    /// Smallest admissible singular value of a tool Jacobian; 0 (default) disables the check:
+    /// the closed-chain dynamics are well posed at kinematic singularities, so the plant only
+    /// stops where a quantity it needs is undefined (controllers that invert J report their own
+    /// singularity).
     pub min_sigma: f64,
 }
 
@@ -26,7 +29,7 @@ impl Default for DivergenceLimits {
             max_constraint_error: 1e-3,
             max_object_excursion: 5.0,
             max_joint_speed: 200.0,
-            min_sigma: 1e-3,
+            min_sigma: 0.0,
         }
     }
 }
@@ -198,7 +201,7 @@ impl Plant {
             });
         }
         for (i, d) in self.ws.arms.iter().enumerate() {
-            if d.jac.ncols() == 3 {
+            if self.limits.min_sigma > 0.0 && d.jac.ncols() == 3 {
                 let s = Matrix3::from_fn(|r, c| d.jac[(r, c)])
                     .singular_values()
                     .min();

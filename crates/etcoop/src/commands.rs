@@ -1,5 +1,6 @@
 //! The subcommands' bodies.
-use anyhow::{bail, Context, Result};
+use crate::{note, out};
+use anyhow::{bail, Result};
 use etcoop_model::algorithms::{
     coriolis::coriolis_matrix, crba::mass_matrix, forward_kinematics::update_kinematics,
     gravity::gravity_torque, jacobian::tool_jacobian,
@@ -25,20 +26,19 @@ pub fn run(
     if wall_time {
         res.summary.wall_time_s = Some(wall);
     }
-    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
-    let tp = out.join("trace.csv");
-    let f = std::fs::File::create(&tp).with_context(|| format!("creating {}", tp.display()))?;
-    res.trace
-        .write_csv(std::io::BufWriter::new(f))
-        .with_context(|| format!("writing {}", tp.display()))?;
-    let sp = out.join("summary.json");
-    std::fs::write(&sp, res.summary.to_json())
-        .with_context(|| format!("writing {}", sp.display()))?;
+    // Outputs: each file renamed into place when complete; summary.json last (it marks a
+    // complete set); a trace.png of an earlier run is removed when this one draws none.
+    out::create_dir(out)?;
+    out::write_with(&out.join("trace.csv"), |w| res.trace.write_csv(w))?;
     if plot {
-        crate::commands::plot_trace(&res.trace, &c.spec.name, &out.join("trace.png"))?;
+        let title = &c.spec.name;
+        out::atomic(&out.join("trace.png"), |p| plot_trace(&res.trace, title, p))?;
+    } else {
+        out::remove_stale(out, &["trace.png"])?;
     }
+    out::write(&out.join("summary.json"), res.summary.to_json())?;
     let s = &res.summary;
-    eprintln!(
+    note!(
         "{}: {} samples, {} plant steps in {:.1} ms; max constraint residual {:.2e} m -> {}",
         s.scenario,
         s.samples,
@@ -48,7 +48,7 @@ pub fn run(
         out.display()
     );
     if s.diverged {
-        eprintln!("{}", s.divergence_reason.clone().unwrap_or_default());
+        note!("{}", s.divergence_reason.clone().unwrap_or_default());
         return Ok(ExitCode::from(3));
     }
     Ok(ExitCode::SUCCESS)
@@ -117,16 +117,20 @@ pub fn dynamics(
         "J": mat_rows(&d.jac),
         "Jdot_qd": d.jdot_qd,
     });
-    if json {
-        println!("{}", serde_json::to_string_pretty(&value)?);
+    let text = if json {
+        serde_json::to_string_pretty(&value)? + "\n"
     } else {
-        println!("arm {arm} ({}) at q = {q:?}, qd = {qd:?}", a.name);
-        println!("tool pose (x, z, phi) = {:?}", d.tool_pose);
-        println!("M ={}", d.mass);
-        println!("C ={}", d.coriolis);
-        println!("G = {:?}", d.gravity.as_slice());
-        println!("J ={}", d.jac);
-        println!("Jdot*qd = {:?}", d.jdot_qd);
-    }
+        use std::fmt::Write as _;
+        let mut t = String::new();
+        writeln!(t, "arm {arm} ({}) at q = {q:?}, qd = {qd:?}", a.name)?;
+        writeln!(t, "tool pose (x, z, phi) = {:?}", d.tool_pose)?;
+        writeln!(t, "M ={}", d.mass)?;
+        writeln!(t, "C ={}", d.coriolis)?;
+        writeln!(t, "G = {:?}", d.gravity.as_slice())?;
+        writeln!(t, "J ={}", d.jac)?;
+        writeln!(t, "Jdot*qd = {:?}", d.jdot_qd)?;
+        t
+    };
+    out::stdout(&text)?;
     Ok(())
 }

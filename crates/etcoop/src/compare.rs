@@ -8,6 +8,7 @@
 //!
 //! The runs are independent and run in parallel (rayon), collected in a fixed order, so
 //! `comparison.json` is byte-identical for identical inputs; the wall time goes to `timing.json`.
+use crate::{note, out};
 use anyhow::{Context, Result};
 use etcoop_report::{
     bar_chart, event_raster, figure, fmt_num, histogram, markdown_table, Panel, Series, Style,
@@ -1315,34 +1316,35 @@ fn fig_jobs<'a>(
     jobs
 }
 
-/// Write comparison.md, comparison.json, the figures and runs/ into `out`.
+/// Write comparison.md, comparison.json, the figures and runs/ into `out`. Every file is
+/// renamed into place when complete; the `runs/<name>/` files of a run that produced nothing
+/// this time are removed (no stale result of an earlier comparison is left beside new ones).
 pub fn write_outputs(c: &Comparison, out: &Path, progress: &ProgressBar) -> Result<()> {
-    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    out::create_dir(out)?;
     for r in c.runs.iter().chain(&c.sweep_runs) {
-        let Some(sm) = &r.summary else { continue };
-        let dir = if r.trace.is_some() {
+        let dir = if r.trace.is_some() || c.runs.iter().any(|m| m.name == r.name) {
             out.join("runs").join(&r.name)
         } else {
             out.join("runs").join("sweep").join(&r.name)
         };
-        std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+        let Some(sm) = &r.summary else {
+            out::remove_stale(&dir, &["trace.csv", "summary.json"])?;
+            continue;
+        };
+        out::create_dir(&dir)?;
         if let Some(tr) = &r.trace {
-            let p = dir.join("trace.csv");
-            let f =
-                std::fs::File::create(&p).with_context(|| format!("creating {}", p.display()))?;
-            tr.write_csv(std::io::BufWriter::new(f))
-                .with_context(|| format!("writing {}", p.display()))?;
+            out::write_with(&dir.join("trace.csv"), |w| tr.write_csv(w))?;
         }
-        std::fs::write(
-            dir.join("summary.json"),
+        out::write(
+            &dir.join("summary.json"),
             serde_json::to_string_pretty(sm)? + "\n",
         )?;
     }
-    std::fs::write(
-        out.join("comparison.json"),
+    out::write(
+        &out.join("comparison.json"),
         serde_json::to_string_pretty(c)? + "\n",
     )?;
-    std::fs::write(out.join("comparison.md"), markdown(c))?;
+    out::write(&out.join("comparison.md"), markdown(c))?;
     let cases: Vec<(u8, Vec<Cols>)> = c
         .cases
         .iter()
@@ -1363,14 +1365,56 @@ pub fn write_outputs(c: &Comparison, out: &Path, progress: &ProgressBar) -> Resu
         .filter_map(|n| c.run(n))
         .filter_map(cols_of)
         .collect();
-    let jobs = fig_jobs(c, &cases, &drop, out);
-    jobs.par_iter()
+    // Figures are drawn into a staging directory, then each is renamed into place.
+    let stage = out.join(format!(".figures.tmp-{}", std::process::id()));
+    out::create_dir(&stage)?;
+    let jobs = fig_jobs(c, &cases, &drop, &stage);
+    let drawn = jobs
+        .par_iter()
         .map(|j| {
             let r = j();
             progress.inc(1);
             r
         })
-        .collect::<Result<Vec<()>>>()?;
+        .collect::<Result<Vec<()>>>();
+    let moved = drawn.and_then(|_| {
+        for e in std::fs::read_dir(&stage).map_err(|e| output_error(&stage, e))? {
+            let e = e.map_err(|e| output_error(&stage, e))?;
+            let to = out.join(e.file_name());
+            std::fs::rename(e.path(), &to).map_err(|e| output_error(&to, e))?;
+        }
+        Ok(())
+    });
+    let _ = std::fs::remove_dir_all(&stage);
+    moved
+}
+
+fn output_error(p: &Path, e: std::io::Error) -> anyhow::Error {
+    out::OutputError {
+        what: p.display().to_string(),
+        source: e,
+    }
+    .into()
+}
+
+/// Load every run of the comparison (main runs and sweep) without running it: a bad base
+/// scenario or `--set` is an input error (exit 2) before anything runs or is written.
+pub fn validate(base: &str, sets: &[String]) -> Result<()> {
+    let mut all: Vec<(String, Vec<String>)> = run_defs()
+        .into_iter()
+        .map(|d| (d.name.to_string(), d.sets))
+        .collect();
+    for &p in &SWEEP_PROBS {
+        all.push((
+            format!("sweep p = {p}"),
+            vec![format!(r#"network={{kind="bernoulli",loss_prob={p}}}"#)],
+        ));
+    }
+    for (name, own) in all {
+        let mut s = sets.to_vec();
+        s.extend(own);
+        etcoop_scenario::load(base, &s).with_context(|| format!("compare run `{name}`"))?;
+    }
     Ok(())
 }
 
@@ -1380,6 +1424,7 @@ const FIG_JOBS: u64 = 3 * 6 + 3;
 /// `etcoop compare`.
 pub fn command(base: &str, out: &Path, sets: &[String]) -> Result<std::process::ExitCode> {
     let t0 = Instant::now();
+    validate(base, sets)?;
     let total = run_defs().len() as u64 + SWEEP_PROBS.len() as u64 * SWEEP_SEEDS + FIG_JOBS;
     let pb = ProgressBar::new(total);
     pb.set_style(
@@ -1393,13 +1438,13 @@ pub fn command(base: &str, out: &Path, sets: &[String]) -> Result<std::process::
     write_outputs(&c, out, &pb)?;
     pb.finish_and_clear();
     let wall = t0.elapsed().as_secs_f64();
-    std::fs::write(
-        out.join("timing.json"),
+    out::write(
+        &out.join("timing.json"),
         serde_json::to_string_pretty(&serde_json::json!({ "wall_time_s": wall }))? + "\n",
     )?;
     for r in &c.runs {
         if !r.ok() {
-            eprintln!(
+            note!(
                 "{}: {} {}",
                 r.label,
                 r.status,
@@ -1408,9 +1453,9 @@ pub fn command(base: &str, out: &Path, sets: &[String]) -> Result<std::process::
         }
     }
     for k in &c.claims {
-        eprintln!("claim {:<14} {}", k.id, k.verdict);
+        note!("claim {:<14} {}", k.id, k.verdict);
     }
-    eprintln!(
+    note!(
         "compare {base}: {} runs + {} sweep runs -> {} in {wall:.2} s",
         c.runs.len(),
         c.sweep_runs.len(),

@@ -1,11 +1,12 @@
 //! `etcoop`: the command-line tool. See `etcoop --help` and docs/cli.md.
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 mod commands;
 mod compare;
+mod out;
 mod plots;
 mod sweep;
 
@@ -114,17 +115,35 @@ enum Cmd {
         #[arg(long = "set", value_name = "KEY=VALUE")]
         sets: Vec<String>,
     },
-    /// List the built-in scenarios.
-    Scenarios,
+    /// List the built-in scenarios, or print one as a commented TOML file to start from.
+    Scenarios {
+        /// Print the built-in scenario NAME (its TOML source, with comments) on stdout, e.g.
+        /// `etcoop scenarios --print paper > my.toml`.
+        #[arg(long, value_name = "NAME")]
+        print: Option<String>,
+    },
 }
 
+/// Exit codes (docs/cli.md): 0 success, 1 an output could not be written, 2 bad input or
+/// configuration (found before any run starts or any file is written), 3 a run diverged
+/// physically, 130 a sweep interrupted by Ctrl-C.
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match dispatch(cli) {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("error: {e:#}");
-            ExitCode::from(2)
+            let output = e.chain().find_map(|c| c.downcast_ref::<out::OutputError>());
+            match output {
+                Some(o) if o.is_broken_pipe() => ExitCode::SUCCESS,
+                Some(_) => {
+                    note!("error: {e:#}");
+                    ExitCode::from(1)
+                }
+                None => {
+                    note!("error: {e:#}");
+                    ExitCode::from(2)
+                }
+            }
         }
     }
 }
@@ -155,10 +174,8 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
             let c = etcoop_scenario::load(&scenario, &sets)?;
             let text = etcoop_model::urdf::arm_to_urdf(commands::arm_of(&c.model, arm)?);
             match out {
-                Some(p) => {
-                    std::fs::write(&p, text).with_context(|| format!("writing {}", p.display()))?
-                }
-                None => print!("{text}"),
+                Some(p) => out::write(&p, text)?,
+                None => out::stdout(&text)?,
             }
             Ok(ExitCode::SUCCESS)
         }
@@ -180,6 +197,7 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
                 std::thread::available_parallelism()
                     .map(|n| n.get())
                     .unwrap_or(1)
+                    .min(etcoop_scenario::range::MAX_JOBS)
             });
             sweep::run(&sweep::Options {
                 scenario,
@@ -193,10 +211,26 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
             })
         }
         Cmd::Compare { base, out, sets } => compare::command(&base, &out, &sets),
-        Cmd::Scenarios => {
+        Cmd::Scenarios { print: None } => {
+            let mut text = String::new();
             for (name, desc, _) in etcoop_scenario::builtins::BUILTINS {
-                println!("{name:<20} {desc}");
+                text += &format!("{name:<20} {desc}\n");
             }
+            out::stdout(&text)?;
+            Ok(ExitCode::SUCCESS)
+        }
+        Cmd::Scenarios { print: Some(name) } => {
+            let b = etcoop_scenario::builtins::BUILTINS
+                .iter()
+                .find(|b| b.0 == name)
+                .ok_or_else(|| {
+                    anyhow::anyhow!(
+                        "--print {}: not a built-in scenario (known: {})",
+                        etcoop_scenario::decode::clip(&name),
+                        etcoop_scenario::builtins::names().join(", ")
+                    )
+                })?;
+            out::stdout(b.2)?;
             Ok(ExitCode::SUCCESS)
         }
     }

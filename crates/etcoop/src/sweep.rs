@@ -8,7 +8,8 @@
 //! Ctrl-C: no new run is launched; the runs already finished are written (all of them, in
 //! order, with gaps where runs were never started; the `run` column gives the index), and the
 //! command exits with code 130.
-use anyhow::{bail, Context, Result};
+use crate::{note, out};
+use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 use serde_json::{json, Map, Value};
@@ -22,86 +23,11 @@ use std::sync::Arc;
 /// Default metric of the figure: Euclidean norm of the max (e_px, e_pz, e_φ) after the window.
 pub const DEFAULT_METRIC: &str = "metrics.max_error_after_window.norm";
 
-/// One `--param path=start:stop:step`.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Param {
-    /// Dotted scenario path (as for `--set`).
-    pub path: String,
-    /// Values, ascending, as `--set` text (decimal, rounded to the inputs' precision).
-    pub values: Vec<String>,
-}
+pub use etcoop_scenario::range::Param;
 
-fn decimals(s: &str) -> Option<usize> {
-    let s = s.trim();
-    if s.contains(['e', 'E']) {
-        return None;
-    }
-    Some(s.split_once('.').map(|(_, f)| f.len()).unwrap_or(0))
-}
-
-/// Parse `path=start:stop:step` (inclusive of `stop` within 1e-9 of a step).
+/// Parse `path=start:stop:step` (see [`etcoop_scenario::range::parse_param`]).
 pub fn parse_param(spec: &str) -> Result<Param> {
-    let err = |m: String| {
-        anyhow::anyhow!(
-            "--param {spec}: {m} (expected PATH=START:STOP:STEP, e.g. network.loss_prob=0:0.7:0.1)"
-        )
-    };
-    let (path, range) = spec
-        .split_once('=')
-        .ok_or_else(|| err("missing `=`".into()))?;
-    let path = path.trim();
-    if path.is_empty() {
-        return Err(err("empty path".into()));
-    }
-    let parts: Vec<&str> = range.split(':').collect();
-    if parts.len() != 3 {
-        return Err(err(format!(
-            "need three `:`-separated numbers, got {}",
-            parts.len()
-        )));
-    }
-    let num = |name: &str, s: &str| -> Result<f64> {
-        let v: f64 = s
-            .trim()
-            .parse()
-            .map_err(|_| err(format!("{name} `{s}` is not a number")))?;
-        if !v.is_finite() {
-            return Err(err(format!("{name} must be finite, got {s}")));
-        }
-        Ok(v)
-    };
-    let (start, stop, step) = (
-        num("start", parts[0])?,
-        num("stop", parts[1])?,
-        num("step", parts[2])?,
-    );
-    if step <= 0.0 {
-        return Err(err(format!("step must be > 0, got {step}")));
-    }
-    if stop < start {
-        return Err(err(format!("stop ({stop}) must be >= start ({start})")));
-    }
-    let n = ((stop - start) / step + 1e-9).floor() as usize + 1;
-    if n > 100_000 {
-        return Err(err(format!("{n} values: too many")));
-    }
-    let prec = match (decimals(parts[0]), decimals(parts[2])) {
-        (Some(a), Some(b)) => Some(a.max(b)),
-        _ => None,
-    };
-    let values = (0..n)
-        .map(|i| {
-            let v = start + i as f64 * step;
-            match prec {
-                Some(p) => format!("{v:.p$}"),
-                None => format!("{v:e}"),
-            }
-        })
-        .collect();
-    Ok(Param {
-        path: path.to_string(),
-        values,
-    })
+    Ok(etcoop_scenario::range::parse_param(spec)?)
 }
 
 /// Options of one sweep.
@@ -243,15 +169,8 @@ fn num(x: f64) -> Value {
 
 /// Run the sweep. Exit code: 0 done, 130 interrupted.
 pub fn run(o: &Options) -> Result<ExitCode> {
-    if o.params.is_empty() {
-        bail!("at least one --param PATH=START:STOP:STEP is needed");
-    }
-    if o.seeds == 0 {
-        bail!("--seeds must be >= 1");
-    }
-    if o.jobs == 0 {
-        bail!("--jobs must be >= 1");
-    }
+    // Sizes first (no grid is built before they are known to be within the limits).
+    let (_, n_runs) = etcoop_scenario::range::sweep_size(&o.params, o.seeds, o.jobs)?;
     // Grid points, row-major (last --param fastest).
     let mut grid: Vec<Vec<usize>> = vec![Vec::new()];
     for p in &o.params {
@@ -283,8 +202,7 @@ pub fn run(o: &Options) -> Result<ExitCode> {
             format!("sweep grid point {}", vals.join(", "))
         })?;
     }
-    let n_runs = grid.len() * o.seeds as usize;
-    std::fs::create_dir_all(&o.out).with_context(|| format!("creating {}", o.out.display()))?;
+    out::create_dir(&o.out)?;
 
     let stop = Arc::new(AtomicBool::new(false));
     {
@@ -369,8 +287,7 @@ pub fn run(o: &Options) -> Result<ExitCode> {
         }
         csv.push('\n');
     }
-    let csv_path = o.out.join("sweep.csv");
-    std::fs::write(&csv_path, csv).with_context(|| format!("writing {}", csv_path.display()))?;
+    out::write(&o.out.join("sweep.csv"), csv)?;
 
     // Aggregates per grid point: metrics over the finished runs that did not diverge.
     let mut points = Vec::new();
@@ -449,7 +366,7 @@ pub fn run(o: &Options) -> Result<ExitCode> {
         && !cols.contains(&o.metric)
         && !results.is_empty()
     {
-        eprintln!(
+        note!(
             "warning: --metric {}: no such column in sweep.csv (see its header)",
             o.metric
         );
@@ -466,14 +383,17 @@ pub fn run(o: &Options) -> Result<ExitCode> {
         "aggregates": "mean and sample std (n-1) over the finished, non-diverged runs of each grid point",
         "points": points,
     });
-    let json_path = o.out.join("sweep.json");
-    std::fs::write(&json_path, serde_json::to_string_pretty(&doc)? + "\n")
-        .with_context(|| format!("writing {}", json_path.display()))?;
     if o.plot && !fig.is_empty() {
-        plot(&o.out.join("sweep.png"), o, &fig)?;
+        out::atomic(&o.out.join("sweep.png"), |p| plot(p, o, &fig))?;
+    } else {
+        out::remove_stale(&o.out, &["sweep.png"])?;
     }
+    out::write(
+        &o.out.join("sweep.json"),
+        serde_json::to_string_pretty(&doc)? + "\n",
+    )?;
     let n_div = results.iter().filter(|(_, r)| r.diverged).count();
-    eprintln!(
+    note!(
         "sweep {}: {} of {} runs ({} grid points x {} seeds), {} diverged -> {}",
         o.scenario,
         results.len(),
@@ -484,7 +404,7 @@ pub fn run(o: &Options) -> Result<ExitCode> {
         o.out.display()
     );
     if interrupted {
-        eprintln!("interrupted: wrote the {} finished runs", results.len());
+        note!("interrupted: wrote the {} finished runs", results.len());
         return Ok(ExitCode::from(130));
     }
     Ok(ExitCode::SUCCESS)

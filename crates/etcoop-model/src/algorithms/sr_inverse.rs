@@ -8,6 +8,7 @@ use serde::{Deserialize, Serialize};
 
 /// Parameters of the singularity-robust inverse.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct SrInverse {
     /// Singular value above which the plain inverse is used.
     pub lambda_plus: f64,

@@ -133,6 +133,13 @@ impl PlantSide {
             sig: signals,
         };
         fill_row(&mut self.row, &self.plant, &self.y, &rec);
+        // Never write a non-finite value: a row that has one ends the run (outputs.md).
+        if let Some(c) = self.row.iter().position(|v| !v.is_finite()) {
+            return Err(SimError::Diverged {
+                t: self.t,
+                reason: format!("trace column `{}` is not finite", self.trace.names[c]),
+            });
+        }
         self.trace.push_row(&self.row);
         self.samples += 1;
         self.sent_since_row = 0;

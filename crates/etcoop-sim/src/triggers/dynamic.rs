@@ -69,7 +69,7 @@ impl TriggerRule for Dynamic {
         if fire {
             return Ok(true);
         }
-        if b.xi_f >= 0.0 && s_sig.internal_map.nrows() > 0 {
+        if b.internal_force && s_sig.internal_map.nrows() > 0 {
             let fi = internal_term(ctx, &s_sig.internal_map, &mut self.buf);
             if fi >= b.xi_f * s_sig.internal_force_error + b.epsilon_f {
                 return Ok(true);

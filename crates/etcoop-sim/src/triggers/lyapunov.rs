@@ -5,7 +5,7 @@
 //! Cauchy–Schwarz variant uses `‖ηe3‖‖e_m‖`. `(ηe3)ᵀe_m` cannot see the part of `e_m` that only
 //! squeezes the object (`ηᵀ` annihilates it), so a companion condition bounds the internal
 //! wrench the held torque error causes: transmit also when
-//! `‖(I − W†W)J⁻ᵀe_m‖ ≥ ξ_F‖e_F‖ + ε_F` (disabled with `xi_f < 0`).
+//! `‖(I − W†W)J⁻ᵀe_m‖ ≥ ξ_F‖e_F‖ + ε_F` (disabled with `internal_force = false`).
 use super::{TriggerContext, TriggerRule};
 use crate::error::SimError;
 use serde::{Deserialize, Serialize};
@@ -20,10 +20,12 @@ pub struct LyapunovParams {
     pub epsilon: f64,
     /// Use `‖ηe3‖‖e_m‖` (conservative) instead of `|(ηe3)ᵀe_m|`.
     pub cauchy_schwarz: bool,
-    /// ξ_F of the internal-force companion (negative disables it).
+    /// ξ_F ≥ 0 of the internal-force companion.
     pub xi_f: f64,
-    /// ε_F of the companion, N.
+    /// ε_F ≥ 0 of the companion, N.
     pub epsilon_f: f64,
+    /// Use the internal-force companion (default true).
+    pub internal_force: bool,
 }
 
 impl Default for LyapunovParams {
@@ -34,6 +36,7 @@ impl Default for LyapunovParams {
             cauchy_schwarz: true,
             xi_f: 0.3,
             epsilon_f: 0.5,
+            internal_force: true,
         }
     }
 }
@@ -96,7 +99,7 @@ impl TriggerRule for Lyapunov {
         if psi >= 0.0 {
             return Ok(true);
         }
-        if self.p.xi_f >= 0.0 && s.internal_map.nrows() > 0 {
+        if self.p.internal_force && s.internal_map.nrows() > 0 {
             let fi = internal_term(ctx, &s.internal_map, &mut self.fi);
             if fi >= self.p.xi_f * s.internal_force_error + self.p.epsilon_f {
                 return Ok(true);
