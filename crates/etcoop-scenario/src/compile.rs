@@ -364,7 +364,7 @@ fn check_reference(c: &Compiled) -> Result<(), ScenarioError> {
             return Err(field(
                 "reference",
                 format!(
-                    "the desired pose at t = {t} s is {ex:.3e} m from the start, beyond plant.max_object_excursion = {}",
+                    "the desired pose at t = {t} s is {ex:.3e} m from the start, beyond plant.max_object_excursion = {}; it depends on object.initial_pose, {REFERENCE_FIELDS}",
                     c.limits.max_object_excursion
                 ),
             ));
@@ -377,7 +377,7 @@ fn check_reference(c: &Compiled) -> Result<(), ScenarioError> {
                 return Err(field(
                     "reference",
                     format!(
-                        "the desired pose {x:?} at t = {t} s is out of reach of arm {}: {e}; {} and reference.*",
+                        "the desired pose {x:?} at t = {t} s is out of reach of arm {}: {e}; {} and {REFERENCE_FIELDS}",
                         i + 1,
                         depends_on(i)
                     ),
@@ -387,6 +387,10 @@ fn check_reference(c: &Compiled) -> Result<(), ScenarioError> {
     }
     Ok(())
 }
+
+/// The fields of `[reference]` (named in coupled errors).
+const REFERENCE_FIELDS: &str =
+    "reference.center, reference.amplitude, reference.rate, reference.phi, reference.pose";
 
 /// Rules that read the controller's Lyapunov signals need a controller that exposes them.
 fn check_trigger_signals(c: &Compiled) -> Result<(), ScenarioError> {

@@ -35,10 +35,16 @@ pub fn load_text(origin: &str, text: &str, sets: &[String]) -> Result<Compiled, 
     })?;
     for s in sets {
         overrides::apply(&mut value, s).map_err(|m| ScenarioError::Override {
-            set: s.clone(),
-            message: m,
+            set: decode::clip(s),
+            message: one_line(&m),
         })?;
     }
+    load_value(&origin, value)
+}
+
+/// [`load`] from a value tree (after overrides); `origin` names it in errors.
+pub fn load_value(origin: &str, value: toml::Value) -> Result<Compiled, ScenarioError> {
+    let origin = origin.to_string();
     let spec = spec::from_value(value).map_err(|(field, message)| ScenarioError::Field {
         origin: origin.clone(),
         field,
@@ -63,5 +69,12 @@ fn one_line(message: &str) -> String {
         .map(str::trim)
         .filter(|l| !l.is_empty() && !is_context(l))
         .collect();
-    parts.join(": ")
+    let s = parts.join(": ");
+    // User text (keys, values) is echoed in messages: keep them readable.
+    if s.len() > 1000 {
+        let cut = (0..=1000).rev().find(|&i| s.is_char_boundary(i)).unwrap_or(0);
+        format!("{}…", &s[..cut])
+    } else {
+        s
+    }
 }
