@@ -72,7 +72,10 @@ fn one_line(message: &str) -> String {
     let s = parts.join(": ");
     // User text (keys, values) is echoed in messages: keep them readable.
     if s.len() > 1000 {
-        let cut = (0..=1000).rev().find(|&i| s.is_char_boundary(i)).unwrap_or(0);
+        let cut = (0..=1000)
+            .rev()
+            .find(|&i| s.is_char_boundary(i))
+            .unwrap_or(0);
         format!("{}…", &s[..cut])
     } else {
         s

@@ -112,7 +112,10 @@ pub fn parse_param(spec: &str) -> Result<Param, RangeError> {
         .iter()
         .map(|v| v.parse().unwrap_or(f64::NAN))
         .collect();
-    if let Some(w) = parsed.windows(2).position(|w| w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater)) {
+    if let Some(w) = parsed
+        .windows(2)
+        .position(|w| w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater))
+    {
         return Err(err(format!(
             "step {step} is below the resolution of the values: {} and {} coincide",
             values[w],

@@ -2,7 +2,7 @@
 //! Every struct denies unknown fields. Defaults are those of the paper's study.
 use crate::decode::{self, params, Kinds};
 use etcoop_model::Elbow;
-use etcoop_sim::controllers::backstepping::BacksteppingParams;
+use etcoop_sim::controllers::adaptive_backstepping::BacksteppingParams;
 use etcoop_sim::disturbance::Disturbance;
 use etcoop_sim::reference::Trajectory;
 use serde::Deserialize;
@@ -339,11 +339,11 @@ pub const CONTROLLER_KINDS: Kinds = &[
     ("proposed", params::<BacksteppingParams>),
     (
         "et-smc",
-        params::<etcoop_sim::controllers::sliding_mode::SmcParams>,
+        params::<etcoop_sim::controllers::et_smc::EtSmcParams>,
     ),
     (
         "et-ac",
-        params::<etcoop_sim::controllers::adaptive::AdaptiveParams>,
+        params::<etcoop_sim::controllers::et_ac::EtAcParams>,
     ),
 ];
 

@@ -26,7 +26,11 @@ fn type_errors_inside_tagged_tables_name_the_field() {
     field_err("paper", &["controller.c3=true"], "controller.c3");
     field_err("paper", &["reference.amplitude=[]"], "reference.amplitude");
     field_err("paper", &["disturbance.scale=x"], "disturbance.scale");
-    field_err("paper-wlan", &["network.retry_limit=-1"], "network.retry_limit");
+    field_err(
+        "paper-wlan",
+        &["network.retry_limit=-1"],
+        "network.retry_limit",
+    );
     field_err(
         "paper-wlan",
         &["network.interferers.0.bits=\"x\""],
@@ -37,16 +41,32 @@ fn type_errors_inside_tagged_tables_name_the_field() {
         &["network.interferers.0.bits=-1"],
         "network.interferers[0].bits",
     );
-    field_err("paper", &["controller.adaptation.gain=\"a\""], "controller.adaptation.gain");
-    field_err("paper", &["controller.sr_inverse.damping=[1]"], "controller.sr_inverse.damping");
+    field_err(
+        "paper",
+        &["controller.adaptation.gain=\"a\""],
+        "controller.adaptation.gain",
+    );
+    field_err(
+        "paper",
+        &["controller.sr_inverse.damping=[1]"],
+        "controller.sr_inverse.damping",
+    );
     // Nested tagged table, flattened parameters, missing fields.
     field_err(
         "paper",
         &[r#"network={kind="delay",jitter={kind="uniform",max="x"}}"#],
         "network.jitter.max",
     );
-    field_err("paper", &[r#"trigger={kind="dynamic",xi="a"}"#], "trigger.xi");
-    field_err("paper", &[r#"trigger={kind="dynamic",lambda="a"}"#], "trigger.lambda");
+    field_err(
+        "paper",
+        &[r#"trigger={kind="dynamic",xi="a"}"#],
+        "trigger.xi",
+    );
+    field_err(
+        "paper",
+        &[r#"trigger={kind="dynamic",lambda="a"}"#],
+        "trigger.lambda",
+    );
     field_err("paper", &[r#"trigger={kind="fixed"}"#], "trigger.m");
     field_err("paper", &["trigger.kind=3"], "trigger.kind");
     field_err("paper", &["trigger=3"], "trigger");
@@ -60,7 +80,10 @@ fn kinds_without_parameters_reject_every_key() {
         ("network.loss_prob=0.9", "network.loss_prob"),
         (r#"trigger={kind="tt",xi=0.1}"#, "trigger.xi"),
         (r#"controller={kind="none",c3=1.0}"#, "controller.c3"),
-        (r#"disturbance={kind="none",scale=2.0}"#, "disturbance.scale"),
+        (
+            r#"disturbance={kind="none",scale=2.0}"#,
+            "disturbance.scale",
+        ),
         (
             r#"network={kind="delay",jitter={kind="none",max=1.0}}"#,
             "network.jitter.max",
@@ -77,7 +100,11 @@ fn kinds_without_parameters_reject_every_key() {
 fn missing_validation_is_caught() {
     for v in ["nan", "inf", "-1"] {
         field_err("paper", &[&format!("trigger.xi_f={v}")], "trigger.xi_f");
-        field_err("paper", &[&format!("trigger.epsilon_f={v}")], "trigger.epsilon_f");
+        field_err(
+            "paper",
+            &[&format!("trigger.epsilon_f={v}")],
+            "trigger.epsilon_f",
+        );
     }
     for f in ["lambda_plus", "lambda_minus", "damping"] {
         for v in ["-1", "nan"] {
@@ -90,7 +117,11 @@ fn missing_validation_is_caught() {
         &["controller.sr_inverse.lambda_plus=0.001"],
         "controller.sr_inverse.lambda_plus",
     );
-    field_err("paper", &["controller.sr_inverse.extra=1"], "controller.sr_inverse.extra");
+    field_err(
+        "paper",
+        &["controller.sr_inverse.extra=1"],
+        "controller.sr_inverse.extra",
+    );
     field_err("paper", &["name=\"\""], "name");
     field_err("paper", &["name=\"a\\nb\""], "name");
     field_err("paper", &["arms.0.name=\"   \""], "arms[0].name");
@@ -105,19 +136,26 @@ fn configuration_errors_are_not_reported_as_divergence() {
     field_err("paper", &["controller.delta=1e-320"], "controller.delta");
     let m = field_err("paper", &[r#"controller={kind="none"}"#], "trigger.kind");
     assert!(m.contains("lyapunov") && m.contains("none"), "{m}");
-    field_err("paper", &[r#"controller={kind="gravity-compensation"}"#], "trigger.kind");
+    field_err(
+        "paper",
+        &[r#"controller={kind="gravity-compensation"}"#],
+        "trigger.kind",
+    );
     field_err("paper", &["controller.c3=1e308"], "controller.c3");
     // A reference out of reach, too fast to sample, or beyond the excursion limit.
     let m = field_err("paper", &["reference.center=[3.0, 0.1]"], "reference");
-    assert!(m.contains("out of reach of arm 1") && m.contains("reference.center"), "{m}");
+    assert!(
+        m.contains("out of reach of arm 1") && m.contains("reference.center"),
+        "{m}"
+    );
     field_err("paper", &["reference.rate=200"], "reference.rate");
+    field_err("paper", &["plant.max_object_excursion=0.01"], "reference");
+    // A start above the joint-speed limit.
     field_err(
         "paper",
-        &["plant.max_object_excursion=0.01"],
-        "reference",
+        &["object.initial_velocity=[1e5, 0.0, 0.0]"],
+        "object.initial_velocity",
     );
-    // A start above the joint-speed limit.
-    field_err("paper", &["object.initial_velocity=[1e5, 0.0, 0.0]"], "object.initial_velocity");
     // Every controller that tracks gets the reference check; the passive one does not.
     assert!(load(
         "paper-passive",
@@ -136,7 +174,11 @@ fn work_is_bounded_by_the_limits() {
     assert!(m.contains("limit of 1e6"), "{m}");
     let long = "x".repeat(1 << 20);
     let m = field_err("paper", &[&format!("name=\"{long}\"")], "name");
-    assert!(m.len() < 300, "the message echoes the whole name: {} bytes", m.len());
+    assert!(
+        m.len() < 300,
+        "the message echoes the whole name: {} bytes",
+        m.len()
+    );
     let m = field_err("paper", &[&format!("name=\"{}\"", "x".repeat(200))], "name");
     assert!(m.contains("128"), "{m}");
     let ten: Vec<String> = (0..10)
@@ -144,14 +186,22 @@ fn work_is_bounded_by_the_limits() {
         .collect();
     let m = field_err(
         "paper",
-        &[&format!("network={{kind=\"wlan\",interferers=[{}]}}", ten.join(","))],
+        &[&format!(
+            "network={{kind=\"wlan\",interferers=[{}]}}",
+            ten.join(",")
+        )],
         "network.interferers",
     );
     assert!(m.contains("2e6"), "{m}");
-    let many: Vec<String> = (0..65).map(|_| "{position=[1.0,1.0]}".to_string()).collect();
+    let many: Vec<String> = (0..65)
+        .map(|_| "{position=[1.0,1.0]}".to_string())
+        .collect();
     field_err(
         "paper",
-        &[&format!("network={{kind=\"wlan\",interferers=[{}]}}", many.join(","))],
+        &[&format!(
+            "network={{kind=\"wlan\",interferers=[{}]}}",
+            many.join(",")
+        )],
         "network.interferers",
     );
     // Huge integers where a float is expected.
@@ -193,14 +243,21 @@ fn the_start_reports_every_field_it_depends_on() {
 #[test]
 fn phase_one_kinds_match_the_spec_types() {
     for (section, kinds) in spec::TAGGED {
-        let bad = load("paper-passive", &sets(&[&format!("{section}={{kind=\"zz\"}}")]))
-            .unwrap_err()
-            .to_string();
+        let bad = load(
+            "paper-passive",
+            &sets(&[&format!("{section}={{kind=\"zz\"}}")]),
+        )
+        .unwrap_err()
+        .to_string();
         for (k, _) in kinds.iter() {
-            assert!(bad.contains(&format!("`{k}`")), "{section}: {k} missing in {bad}");
+            assert!(
+                bad.contains(&format!("`{k}`")),
+                "{section}: {k} missing in {bad}"
+            );
         }
         // serde's list (phase 2) must not know more kinds than phase 1.
-        let derived: Result<toml::Value, _> = toml::from_str(&format!("[{section}]\nkind = \"zz\""));
+        let derived: Result<toml::Value, _> =
+            toml::from_str(&format!("[{section}]\nkind = \"zz\""));
         let v = derived.unwrap();
         let msg = match *section {
             "controller" => serde_err::<spec::ControllerSpec>(&v[section]),
@@ -250,7 +307,12 @@ fn struct_variant_fields_are_accepted_with_and_without_defaults() {
     ] {
         load("paper-passive", &sets(&[s])).unwrap_or_else(|e| panic!("{s}: {e}"));
         let bad = s.replacen('}', ",zz=1}", 1);
-        let e = load("paper-passive", &sets(&[&bad])).unwrap_err().to_string();
-        assert!(e.contains(".zz`") || e.contains(".zz:") || e.contains("zz`"), "{bad}: {e}");
+        let e = load("paper-passive", &sets(&[&bad]))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains(".zz`") || e.contains(".zz:") || e.contains("zz`"),
+            "{bad}: {e}"
+        );
     }
 }

@@ -180,9 +180,13 @@ fn check(name: &str, tree: &Value, segs: &[Seg], kind: Kind, new: Value, t: &mut
                         assert!(out.summary.divergence_reason.is_some());
                     }
                 }
-                Err(e) => panic!("{name}: {path} = {new} ({kind:?}) compiled but did not start: {e}"),
+                Err(e) => {
+                    panic!("{name}: {path} = {new} ({kind:?}) compiled but did not start: {e}")
+                }
             }
-            if std::env::var("MUT_LIST").is_ok() { eprintln!("admissible {name} {path} = {new}"); }
+            if std::env::var("MUT_LIST").is_ok() {
+                eprintln!("admissible {name} {path} = {new}");
+            }
             t.admissible += 1;
             entry.2 += 1;
         }
@@ -213,15 +217,36 @@ fn every_field_of_every_builtin_rejects_bad_values_by_name() {
         let mut all = Vec::new();
         nodes(&tree, &mut Vec::new(), &mut all);
         // The root table gets an unknown key too.
-        check(name, &tree, &[], Kind::UnknownKey, Value::Integer(1), &mut t);
+        check(
+            name,
+            &tree,
+            &[],
+            Kind::UnknownKey,
+            Value::Integer(1),
+            &mut t,
+        );
         for (segs, is_table) in &all {
             let old = {
                 let mut v = tree.clone();
                 get_mut(&mut v, segs).clone()
             };
             if *is_table {
-                check(name, &tree, segs, Kind::UnknownKey, Value::Integer(1), &mut t);
-                check(name, &tree, segs, Kind::WrongType, Value::Integer(3), &mut t);
+                check(
+                    name,
+                    &tree,
+                    segs,
+                    Kind::UnknownKey,
+                    Value::Integer(1),
+                    &mut t,
+                );
+                check(
+                    name,
+                    &tree,
+                    segs,
+                    Kind::WrongType,
+                    Value::Integer(3),
+                    &mut t,
+                );
                 continue;
             }
             for &k in &kinds {
@@ -248,7 +273,10 @@ fn every_field_of_every_builtin_rejects_bad_values_by_name() {
     assert!(t.admissible > 0 && t.rejected > t.admissible);
     // NaN, ±inf and huge values are never admissible for a real number.
     for (k, _, a) in &t.per_kind {
-        if matches!(k, Kind::Nan | Kind::PosInf | Kind::NegInf | Kind::UnknownKey | Kind::WrongType) {
+        if matches!(
+            k,
+            Kind::Nan | Kind::PosInf | Kind::NegInf | Kind::UnknownKey | Kind::WrongType
+        ) {
             assert_eq!(*a, 0, "{k:?} was admitted somewhere");
         }
     }

@@ -76,7 +76,10 @@ proptest! {
 #[test]
 fn most_random_cases_run() {
     random_parameters_run_or_fail_cleanly();
-    let (r, j) = (RAN.load(Ordering::Relaxed), REJECTED.load(Ordering::Relaxed));
+    let (r, j) = (
+        RAN.load(Ordering::Relaxed),
+        REJECTED.load(Ordering::Relaxed),
+    );
     eprintln!("random cases: {r} ran, {j} rejected");
     assert!(r >= j, "only {r} of {} random cases ran", r + j);
 }

@@ -13,12 +13,19 @@ fn sets(s: &[&str]) -> Vec<String> {
 #[test]
 fn passive_paper_run_completes_through_the_singular_poses() {
     let c = load("paper-passive", &sets(&["duration=6.28"])).unwrap();
-    assert_eq!(c.limits.min_sigma, 0.0, "the default must not stop the plant");
+    assert_eq!(
+        c.limits.min_sigma, 0.0,
+        "the default must not stop the plant"
+    );
     let (out, _) = c.run().unwrap();
     let s = &out.summary;
     assert!(!s.diverged, "{:?}", s.divergence_reason);
     assert_eq!(s.samples, 629);
-    assert!(s.max_constraint_residual_m < 1e-8, "{}", s.max_constraint_residual_m);
+    assert!(
+        s.max_constraint_residual_m < 1e-8,
+        "{}",
+        s.max_constraint_residual_m
+    );
     // It did pass (near-)singular poses: the smallest σ(J) along the trace is below the old
     // 1e-3 guard that ended this run at 1.04 s.
     let mut smallest = f64::INFINITY;
@@ -36,7 +43,11 @@ fn passive_paper_run_completes_through_the_singular_poses() {
     eprintln!("smallest sigma(J) along the passive 6.28 s run: {smallest:.3e}");
     assert!(smallest < 1e-3, "{smallest}");
     // The guard is still available on request.
-    let c = load("paper-passive", &sets(&["duration=6.28", "plant.min_sigma=1e-3"])).unwrap();
+    let c = load(
+        "paper-passive",
+        &sets(&["duration=6.28", "plant.min_sigma=1e-3"]),
+    )
+    .unwrap();
     let (out, _) = c.run().unwrap();
     assert!(out.summary.diverged);
     assert!(out.summary.divergence_reason.unwrap().contains("singular"));
@@ -92,6 +103,8 @@ fn an_unrepresentable_step_count_is_an_error_not_a_hang() {
     let mut y = plant.initial_state(c.run.x0, c.run.v0).unwrap();
     let tau = vec![0.0; plant.nj()];
     let mut rk = Rk4::new(plant.state_len(), 1e-320);
-    let e = rk.integrate(&mut plant, 0.0, 0.01, &mut y, &tau).unwrap_err();
+    let e = rk
+        .integrate(&mut plant, 0.0, 0.01, &mut y, &tau)
+        .unwrap_err();
     assert!(e.to_string().contains("steps"), "{e}");
 }

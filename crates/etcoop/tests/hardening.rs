@@ -41,7 +41,10 @@ fn input_error(args: &[&str], out: &Path, needle: &str) {
     assert_eq!(o.status.code(), Some(2), "{args:?}: {e}");
     assert!(!e.contains("panicked"), "{args:?}: {e}");
     assert_eq!(e.lines().count(), 1, "{args:?}: {e}");
-    assert!(e.starts_with("error: ") && e.contains(needle), "{args:?}: {e}");
+    assert!(
+        e.starts_with("error: ") && e.contains(needle),
+        "{args:?}: {e}"
+    );
     assert!(!out.exists(), "{args:?} wrote {}", out.display());
 }
 
@@ -65,14 +68,43 @@ fn input_errors_exit_2_before_anything_is_written() {
     }
     for (args, needle) in [
         (vec!["--param", "trigger.xi=0:1:1e-300"], "limit"),
-        (vec!["--param", "trigger.xi=0.1:0.2:0.1", "--seeds", "9223372036854775808"], "--seeds"),
-        (vec!["--param", "trigger.xi=0.1:0.2:0.1", "--seeds", "4611686018427387905"], "--seeds"),
         (
-            vec!["--param", "a=0:999:1", "--param", "b=0:999:1", "--param", "c=0:999:1"],
+            vec![
+                "--param",
+                "trigger.xi=0.1:0.2:0.1",
+                "--seeds",
+                "9223372036854775808",
+            ],
+            "--seeds",
+        ),
+        (
+            vec![
+                "--param",
+                "trigger.xi=0.1:0.2:0.1",
+                "--seeds",
+                "4611686018427387905",
+            ],
+            "--seeds",
+        ),
+        (
+            vec![
+                "--param",
+                "a=0:999:1",
+                "--param",
+                "b=0:999:1",
+                "--param",
+                "c=0:999:1",
+            ],
             "grid points",
         ),
-        (vec!["--param", "trigger.xi=0.1:0.2:0.1", "--jobs", "100000"], "--jobs"),
-        (vec!["--param", "network.loss_prob=0:2:0.5"], "network.loss_prob"),
+        (
+            vec!["--param", "trigger.xi=0.1:0.2:0.1", "--jobs", "100000"],
+            "--jobs",
+        ),
+        (
+            vec!["--param", "network.loss_prob=0:2:0.5"],
+            "network.loss_prob",
+        ),
     ] {
         let mut a = vec!["sweep", "paper", "--seeds", "1", "--out", o];
         if args.contains(&"--seeds") {
@@ -83,7 +115,11 @@ fn input_errors_exit_2_before_anything_is_written() {
         input_error(&a, &out, needle);
     }
     input_error(&["compare", "no-such", "--out", o], &out, "no-such");
-    input_error(&["compare", "paper", "--set", "gravity=nan", "--out", o], &out, "gravity");
+    input_error(
+        &["compare", "paper", "--set", "gravity=nan", "--out", o],
+        &out,
+        "gravity",
+    );
     input_error(&["scenarios", "--print", "no-such"], &out, "no-such");
 }
 
@@ -128,7 +164,14 @@ fn print_gives_a_file_that_runs_like_the_builtin() {
     std::fs::write(&f, &text).unwrap();
     let (a, b) = (d.join("a"), d.join("b"));
     for (s, out) in [(f.to_str().unwrap(), &a), ("paper-passive", &b)] {
-        let o = etcoop(&["run", s, "--no-plot", "--no-wall-time", "--out", out.to_str().unwrap()]);
+        let o = etcoop(&[
+            "run",
+            s,
+            "--no-plot",
+            "--no-wall-time",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
         assert!(o.status.success(), "{}", stderr(&o));
     }
     assert_eq!(
@@ -146,16 +189,34 @@ fn outputs_are_renamed_into_place_and_stale_files_removed() {
     assert_eq!(files(&d), ["summary.json", "trace.csv", "trace.png"]);
     let r = etcoop(&["run", "paper-passive", "--no-plot", "--out", o]);
     assert!(r.status.success(), "{}", stderr(&r));
-    assert_eq!(files(&d), ["summary.json", "trace.csv"], "stale trace.png left");
+    assert_eq!(
+        files(&d),
+        ["summary.json", "trace.csv"],
+        "stale trace.png left"
+    );
     // A diverged run writes its (finite) files and exits 3.
-    let r = etcoop(&["run", "paper-passive", "--set", "gravity=1e4", "--no-plot", "--out", o]);
+    let r = etcoop(&[
+        "run",
+        "paper-passive",
+        "--set",
+        "gravity=1e4",
+        "--no-plot",
+        "--out",
+        o,
+    ]);
     assert_eq!(r.status.code(), Some(3), "{}", stderr(&r));
     assert_eq!(files(&d), ["summary.json", "trace.csv"]);
     // An output that cannot be written is exit 1 (not an input error), and leaves no
     // temporary file behind.
     let blocked = d.join("blocked");
     std::fs::create_dir_all(blocked.join("trace.csv")).unwrap();
-    let r = etcoop(&["run", "paper-passive", "--no-plot", "--out", blocked.to_str().unwrap()]);
+    let r = etcoop(&[
+        "run",
+        "paper-passive",
+        "--no-plot",
+        "--out",
+        blocked.to_str().unwrap(),
+    ]);
     assert_eq!(r.status.code(), Some(1), "{}", stderr(&r));
     assert_eq!(files(&blocked), ["trace.csv"]);
 }
