@@ -107,3 +107,71 @@ pub fn norm(x: &[f64]) -> f64 {
 pub fn to_dvector(x: &[f64]) -> DVector<f64> {
     DVector::from_column_slice(x)
 }
+
+/// Smallest eigenvalue of the symmetric leading `n × n` block of `a`, by cyclic Jacobi rotations
+/// in place (`a` is destroyed). No allocation; for small matrices (n ≲ 10). Golub & Van Loan,
+/// *Matrix Computations*, 4th ed., §8.5.
+pub fn symmetric_min_eigenvalue_in_place(a: &mut DMatrix<f64>, n: usize) -> f64 {
+    for _sweep in 0..60 {
+        let mut off = 0.0;
+        let mut diag = 0.0;
+        for p in 0..n {
+            diag += a[(p, p)] * a[(p, p)];
+            for q in (p + 1)..n {
+                off += a[(p, q)] * a[(p, q)];
+            }
+        }
+        if off <= 1e-30 * diag.max(f64::MIN_POSITIVE) {
+            break;
+        }
+        for p in 0..n {
+            for q in (p + 1)..n {
+                let apq = a[(p, q)];
+                if apq == 0.0 {
+                    continue;
+                }
+                let theta = (a[(q, q)] - a[(p, p)]) / (2.0 * apq);
+                let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
+                let t = if theta == 0.0 { 1.0 } else { t };
+                let c = 1.0 / (t * t + 1.0).sqrt();
+                let s = t * c;
+                for k in 0..n {
+                    let akp = a[(k, p)];
+                    let akq = a[(k, q)];
+                    a[(k, p)] = c * akp - s * akq;
+                    a[(k, q)] = s * akp + c * akq;
+                }
+                for k in 0..n {
+                    let apk = a[(p, k)];
+                    let aqk = a[(q, k)];
+                    a[(p, k)] = c * apk - s * aqk;
+                    a[(q, k)] = s * apk + c * aqk;
+                }
+            }
+        }
+    }
+    (0..n).map(|i| a[(i, i)]).fold(f64::INFINITY, f64::min)
+}
+
+/// Smallest singular value of `j` (r × c) using `gram` (at least `min(r, c)` square) as scratch:
+/// the square root of the smallest eigenvalue of `jᵀj` (c ≤ r) or `j jᵀ` (r < c). No allocation.
+pub fn sigma_min_into(j: &DMatrix<f64>, gram: &mut DMatrix<f64>) -> f64 {
+    let (r, c) = j.shape();
+    let m = r.min(c);
+    for a in 0..m {
+        for b in 0..m {
+            let mut s = 0.0;
+            if c <= r {
+                for k in 0..r {
+                    s += j[(k, a)] * j[(k, b)];
+                }
+            } else {
+                for k in 0..c {
+                    s += j[(a, k)] * j[(b, k)];
+                }
+            }
+            gram[(a, b)] = s;
+        }
+    }
+    symmetric_min_eigenvalue_in_place(gram, m).max(0.0).sqrt()
+}

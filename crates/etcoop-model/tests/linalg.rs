@@ -89,3 +89,26 @@ fn small_kernels_match_nalgebra() {
         );
     }
 }
+
+/// The in-place Jacobi σ_min equals nalgebra's SVD on random 6 × n and n × 6 matrices (n = 1..8).
+#[test]
+fn sigma_min_into_matches_svd() {
+    let mut s = 99u64;
+    let mut next = || {
+        s = s
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((s >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+    };
+    let mut worst: f64 = 0.0;
+    for n in 1..=8 {
+        for shape in [(6, n), (n, 6)] {
+            let j = nalgebra::DMatrix::from_fn(shape.0, shape.1, |_, _| next());
+            let mut g = nalgebra::DMatrix::zeros(8, 8);
+            let a = etcoop_model::linalg::sigma_min_into(&j, &mut g);
+            let b = j.clone().svd(false, false).singular_values.min();
+            worst = worst.max((a - b).abs() / b.max(1e-3));
+        }
+    }
+    assert!(worst < 1e-10, "Jacobi σ_min vs SVD: {worst:e}");
+}

@@ -4,9 +4,33 @@
 //! `(t1 − t0)/n ≤ h`, so an interval that ends at a packet delivery or a sample instant is hit
 //! exactly, and the step grid is a deterministic function of the event times. The applied torque
 //! is constant over `[t0, t1]` (zero-order hold). After every sub-step the state is checked for
-//! divergence. No allocation: the stage buffers are preallocated.
+//! divergence. No allocation: the stage buffers are preallocated. Generic over [`OdePlant`]
+//! (monomorphised: the planar plant's code path is the same as before the spatial plant existed).
 use crate::error::SimError;
-use crate::plant::Plant;
+
+/// What the integrator needs of a plant whose motion is an ODE `ẏ = f(t, y, τ)`: the derivative,
+/// a final evaluation at the end of an interval, the grasp residual of the last evaluation, the
+/// divergence check, and an optional projection of the state back onto its manifold after each
+/// step (the spatial plant renormalises its quaternion; the planar plant has nothing to do).
+pub trait OdePlant {
+    /// `ẏ = f(t, y, τ)` into `dy`.
+    fn derivative(
+        &mut self,
+        t: f64,
+        y: &[f64],
+        tau: &[f64],
+        dy: &mut [f64],
+    ) -> Result<(), SimError>;
+    /// Evaluate the plant at `(t, y, τ)` (its workspace then describes that state).
+    fn evaluate(&mut self, t: f64, y: &[f64], tau: &[f64]) -> Result<(), SimError>;
+    /// Largest grasp position error of the last evaluation, m.
+    fn constraint_residual(&self) -> f64;
+    /// Check the last evaluation against the divergence limits.
+    fn check(&mut self, t: f64, y: &[f64]) -> Result<(), SimError>;
+    /// Project `y` onto the state manifold after a step (default: nothing).
+    #[inline]
+    fn project(&self, _y: &mut [f64]) {}
+}
 
 /// Most RK4 sub-steps of one `integrate` call.
 pub const MAX_SUBSTEPS: f64 = 1e9;
@@ -43,9 +67,9 @@ impl Rk4 {
     }
 
     /// One RK4 step of size `dt` from `(t, y)` in place.
-    pub fn step(
+    pub fn step<P: OdePlant>(
         &mut self,
-        plant: &mut Plant,
+        plant: &mut P,
         t: f64,
         y: &mut [f64],
         dt: f64,
@@ -69,15 +93,16 @@ impl Rk4 {
         for i in 0..n {
             y[i] += dt / 6.0 * (self.k1[i] + 2.0 * self.k2[i] + 2.0 * self.k3[i] + self.k4[i]);
         }
+        plant.project(y);
         self.steps += 1;
         Ok(())
     }
 
     /// Integrate from `t0` to exactly `t1` with constant `tau`, checking divergence after each step
     /// (the check uses the stage-1 evaluation of the next step, or a final evaluation at `t1`).
-    pub fn integrate(
+    pub fn integrate<P: OdePlant>(
         &mut self,
-        plant: &mut Plant,
+        plant: &mut P,
         t0: f64,
         t1: f64,
         y: &mut [f64],

@@ -3,6 +3,7 @@
 //! turn a diverging run into a typed error instead of NaNs.
 use crate::disturbance::Disturbance;
 use crate::error::SimError;
+use crate::integrator::OdePlant;
 use etcoop_model::algorithms::closed_chain::closed_chain_dynamics;
 use etcoop_model::{SystemData, SystemModel};
 use nalgebra::Matrix3;
@@ -264,5 +265,30 @@ impl Plant {
             o += a.dof();
         }
         p
+    }
+}
+
+impl OdePlant for Plant {
+    #[inline]
+    fn derivative(
+        &mut self,
+        t: f64,
+        y: &[f64],
+        tau: &[f64],
+        dy: &mut [f64],
+    ) -> Result<(), SimError> {
+        Plant::derivative(self, t, y, tau, dy)
+    }
+    #[inline]
+    fn evaluate(&mut self, t: f64, y: &[f64], tau: &[f64]) -> Result<(), SimError> {
+        Plant::evaluate(self, t, y, tau)
+    }
+    #[inline]
+    fn constraint_residual(&self) -> f64 {
+        Plant::constraint_residual(self)
+    }
+    #[inline]
+    fn check(&mut self, t: f64, y: &[f64]) -> Result<(), SimError> {
+        Plant::check(self, t, y)
     }
 }

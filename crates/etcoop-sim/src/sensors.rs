@@ -12,7 +12,7 @@
 //! Two halves, one per side of the loop: the [`SensorSampler`] sits with the plant (it reads the
 //! plant and adds the noise), the [`SensorInbox`] with the controller (it keeps the sensor frames
 //! in flight and the newest delivered [`SensorSnapshot`]).
-use crate::controllers::Measurement;
+use crate::controllers::{Measurement, SpatialMeasurement};
 use etcoop_net::{Channel, Delivery, Frame, Rng};
 use serde::{Deserialize, Serialize};
 
@@ -73,6 +73,8 @@ pub struct SensorSnapshot {
     pub xod: [f64; 3],
     /// Wrist wrenches (3k).
     pub f: Vec<f64>,
+    /// The 3-D object state (spatial plants only).
+    pub spatial: Option<SpatialMeasurement>,
 }
 
 impl SensorSnapshot {
@@ -85,6 +87,7 @@ impl SensorSnapshot {
             xo: [0.0; 3],
             xod: [0.0; 3],
             f: vec![0.0; k3],
+            spatial: None,
         }
     }
 
@@ -96,6 +99,7 @@ impl SensorSnapshot {
         self.xo = o.xo;
         self.xod = o.xod;
         self.f.copy_from_slice(&o.f);
+        self.spatial = o.spatial;
     }
 
     /// The snapshot as the controller's input at time `t`.
@@ -107,13 +111,15 @@ impl SensorSnapshot {
             xo: self.xo,
             xod: self.xod,
             wrench: &self.f,
+            spatial: self.spatial,
         }
     }
 
     /// Payload bits of a sensor frame carrying it: all values as 32-bit floats plus a 32-bit
     /// sequence number and a 32-bit stamp.
     pub fn payload_bits(&self) -> u32 {
-        32 * (self.q.len() + self.qd.len() + 6 + self.f.len()) as u32 + 64
+        let pose = if self.spatial.is_some() { 13 } else { 6 };
+        32 * (self.q.len() + self.qd.len() + pose + self.f.len()) as u32 + 64
     }
 }
 
@@ -168,6 +174,55 @@ impl SensorSampler {
     /// The last sample.
     pub fn snapshot(&self) -> &SensorSnapshot {
         &self.now
+    }
+
+    /// Sample a spatial plant at `t`: q, q̇, the object's position, orientation and twist, and the
+    /// 6-D wrenches, with noise (`pose` on the position in m and on the orientation as a random
+    /// rotation vector in rad; `twist` on all six twist components). The planar fields `xo`, `xod`
+    /// get the x–z-plane projection of the noisy values.
+    #[allow(clippy::too_many_arguments)]
+    pub fn sample_spatial(
+        &mut self,
+        t: f64,
+        q: &[f64],
+        qd: &[f64],
+        position: [f64; 3],
+        quaternion: [f64; 4],
+        twist: [f64; 6],
+        f: &[f64],
+    ) {
+        use etcoop_model::spatial::se3::{
+            quat_mul, quat_normalise, quat_to_rotation, rotation_to_quat, so3_exp, Vec3,
+        };
+        let n = self.noise;
+        let rng = &mut self.rng;
+        let mut noisy = |v: f64, s: f64| if s > 0.0 { v + s * rng.normal() } else { v };
+        self.now.t = t;
+        for (o, v) in self.now.q.iter_mut().zip(q) {
+            *o = noisy(*v, n.q);
+        }
+        for (o, v) in self.now.qd.iter_mut().zip(qd) {
+            *o = noisy(*v, n.qd);
+        }
+        let p = position.map(|v| noisy(v, n.pose));
+        let quat = if n.pose > 0.0 {
+            let w = Vec3::new(noisy(0.0, n.pose), noisy(0.0, n.pose), noisy(0.0, n.pose));
+            quat_normalise(quat_mul(rotation_to_quat(&so3_exp(&w)), quaternion))
+        } else {
+            quaternion
+        };
+        let tw = twist.map(|v| noisy(v, n.twist));
+        for (o, v) in self.now.f.iter_mut().zip(f) {
+            *o = noisy(*v, n.wrench);
+        }
+        let r = quat_to_rotation(quat);
+        self.now.xo = [p[0], p[2], r[(2, 0)].atan2(r[(0, 0)])];
+        self.now.xod = [tw[0], tw[2], -tw[4]];
+        self.now.spatial = Some(SpatialMeasurement {
+            position: p,
+            quaternion: quat,
+            twist: tw,
+        });
     }
 }
 

@@ -56,6 +56,7 @@ fn gravity_compensation_holds_the_paper_object_still() {
             xo,
             xod,
             wrench: &wrench0,
+            spatial: None,
         };
         ctrl.update(&m, None, &mut xc, 0.01, &mut tau).unwrap();
     }

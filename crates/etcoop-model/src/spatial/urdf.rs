@@ -14,7 +14,7 @@
 //! The reflected rotor inertia `Ge² I_m` has no URDF element: as for the planar export it is
 //! written as an XML comment next to the joint, `armature (reflected rotor inertia Ge^2 Im) of
 //! NAME: VALUE kg m^2`; tools that model it (Pinocchio `model.armature`, MuJoCo `dof_armature`)
-//! must set it from there, and [`arm_from_urdf`](super::urdf_import::arm_from_urdf) reads it
+//! must set it from there, and `urdf_import::arm_from_urdf` (feature `urdf-import`) reads it
 //! back. Numbers are Rust's shortest round-trip decimals, so export → import is exact up to the
 //! `rpy` round trip of rotations (≈ 1e-16).
 use super::arm::SpatialArm;

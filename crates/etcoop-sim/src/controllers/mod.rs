@@ -15,6 +15,7 @@ pub mod et_smc;
 pub mod gravity_compensation;
 pub mod object_space;
 pub mod passive;
+pub mod spatial_gravity_compensation;
 
 use crate::error::SimError;
 use nalgebra::DMatrix;
@@ -46,12 +47,27 @@ pub struct Measurement<'a> {
     pub q: &'a [f64],
     /// Joint velocities (Σn), rad/s.
     pub qd: &'a [f64],
-    /// Object pose `(p_x, p_z, φ)`.
+    /// Object pose `(p_x, p_z, φ)` (for a spatial plant: its x–z-plane projection, with
+    /// `φ = atan2(R_zx, R_xx)` the angle of the object's x axis above the horizontal).
     pub xo: [f64; 3],
-    /// Object twist.
+    /// Object twist (for a spatial plant: `(v_x, v_z, −ω_y)`).
     pub xod: [f64; 3],
-    /// Wrist wrenches `F` (3k), applied by each end-effector on the object.
+    /// Wrist wrenches `F` (3k planar, 6k spatial: `(f, n)` per arm, world axes), applied by each
+    /// end-effector on the object.
     pub wrench: &'a [f64],
+    /// The full 3-D object state of a spatial plant (`None` for a planar one).
+    pub spatial: Option<SpatialMeasurement>,
+}
+
+/// The 3-D object state a spatial plant's sensors report.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SpatialMeasurement {
+    /// Centre-of-mass position, world, m.
+    pub position: [f64; 3],
+    /// Orientation as a unit quaternion `(w, x, y, z)`.
+    pub quaternion: [f64; 4],
+    /// Twist `(v_o, ω_o)`: centre-of-mass velocity and angular velocity, world axes.
+    pub twist: [f64; 6],
 }
 
 /// Desired object motion at a sample instant.

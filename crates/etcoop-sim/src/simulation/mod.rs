@@ -53,7 +53,7 @@ mod actuator;
 mod controller_side;
 mod link;
 mod plant_side;
-mod record;
+pub(crate) mod record;
 
 pub use actuator::Actuator;
 pub use controller_side::{
@@ -66,7 +66,7 @@ pub use record::trace_columns;
 use crate::config::RunConfig;
 use crate::controllers::{Controller, Reference};
 use crate::error::SimError;
-use crate::plant::Plant;
+use crate::plant_kind::PlantKind;
 use crate::summary::{Communication, Summary};
 use crate::trace::Trace;
 use crate::triggers::TriggerRule;
@@ -143,7 +143,12 @@ impl Simulation<ControllerSide> {
     /// Wire `plant` and `blocks` for the run `cfg`. Returns `Err` only when the run cannot start
     /// (bad configuration, unreachable or singular initial pose); a divergence at `t = 0` is
     /// reported by the status like any other.
-    pub fn new(cfg: RunConfig, plant: Plant, blocks: Blocks) -> Result<Self, SimError> {
+    pub fn new(
+        cfg: RunConfig,
+        plant: impl Into<PlantKind>,
+        blocks: Blocks,
+    ) -> Result<Self, SimError> {
+        let plant = plant.into();
         let Blocks {
             controller,
             trigger,
@@ -179,7 +184,7 @@ impl<C: ControllerPort> Simulation<C> {
     /// Wire `plant`, a controller side and `channel` for the run `cfg`.
     pub fn with_port(
         cfg: RunConfig,
-        plant: Plant,
+        plant: impl Into<PlantKind>,
         ctrl: C,
         channel: Box<dyn Channel>,
     ) -> Result<Self, SimError> {
@@ -188,8 +193,9 @@ impl<C: ControllerPort> Simulation<C> {
                 "duration, sample time and plant step must be positive".into(),
             ));
         }
+        let plant: PlantKind = plant.into();
         let nj = plant.nj();
-        let k3 = 3 * plant.model.n_arms();
+        let k3 = plant.wrench_len();
         let plant = PlantSide::new(plant, &cfg, ctrl.signals().is_some())?;
         let link = Link::new(channel, nj, k3, cfg.sensors.link);
         let (period, record_every, n_steps) = cfg.schedule();
@@ -345,25 +351,37 @@ impl<C: ControllerPort> Simulation<C> {
 
     /// Joint positions (Σn), rad.
     pub fn q(&self) -> &[f64] {
-        self.plant.plant().split(self.plant.state()).0
+        self.plant.plant().joints(self.plant.state()).0
     }
 
     /// Joint velocities (Σn), rad/s.
     pub fn qd(&self) -> &[f64] {
-        self.plant.plant().split(self.plant.state()).1
+        self.plant.plant().joints(self.plant.state()).1
     }
 
-    /// Object pose `(p_x, p_z, φ)`.
+    /// Object pose `(p_x, p_z, φ)` (a spatial plant: its x–z-plane projection).
     pub fn object_pose(&self) -> [f64; 3] {
-        self.plant.plant().split(self.plant.state()).2
+        self.plant.plant().planar_object_state(self.plant.state()).0
     }
 
-    /// Object twist `(v_x, v_z, ω)`.
+    /// Object twist `(v_x, v_z, ω)` (a spatial plant: its x–z-plane projection).
     pub fn object_twist(&self) -> [f64; 3] {
-        self.plant.plant().split(self.plant.state()).3
+        self.plant.plant().planar_object_state(self.plant.state()).1
     }
 
-    /// Wrist wrenches `F` (3k) at the current time under the held torque.
+    /// The 3-D object pose of a spatial plant (`None` for a planar one).
+    pub fn object_pose_3d(&self) -> Option<etcoop_model::spatial::Pose> {
+        let p = self.plant.plant().spatial()?;
+        Some(p.split(self.plant.state()).2)
+    }
+
+    /// The 3-D object twist `(v_o, ω_o)` of a spatial plant (`None` for a planar one).
+    pub fn object_twist_3d(&self) -> Option<[f64; 6]> {
+        let p = self.plant.plant().spatial()?;
+        Some(p.split(self.plant.state()).3)
+    }
+
+    /// Wrist wrenches `F` (3k planar, 6k spatial) at the current time under the held torque.
     pub fn wrenches(&self) -> &[f64] {
         self.plant.wrenches()
     }

@@ -10,19 +10,18 @@
 //! [`PlantSide::record`] evaluate only when it does not. The skipped evaluations are exact
 //! repeats (the evaluation is a pure function of `(t, y, τ)`), so outputs are unchanged.
 use super::actuator::Actuator;
-use super::record::{fill_row, trace_columns, Record};
+use super::record::Record;
 use crate::config::RunConfig;
 use crate::controllers::Reference;
 use crate::error::SimError;
 use crate::integrator::Rk4;
-use crate::plant::Plant;
+use crate::plant_kind::PlantKind;
 use crate::sensors::{SensorSampler, SensorSnapshot};
 use crate::trace::Trace;
-use etcoop_model::algorithms::grasp_map::internal_wrench;
 
 /// Plant, integrator, actuator, sensors and trace.
 pub struct PlantSide {
-    plant: Plant,
+    plant: PlantKind,
     y: Vec<f64>,
     t: f64,
     rk: Rk4,
@@ -42,11 +41,16 @@ pub struct PlantSide {
 impl PlantSide {
     /// The plant at the run's initial state (`cfg.x0`, `cfg.v0`), holding zero torque, with an
     /// empty trace sized for the whole run. Fails for an unreachable or singular start.
-    pub fn new(mut plant: Plant, cfg: &RunConfig, with_signals: bool) -> Result<Self, SimError> {
-        let y = plant.initial_state(cfg.x0, cfg.v0)?;
+    pub fn new(
+        plant: impl Into<PlantKind>,
+        cfg: &RunConfig,
+        with_signals: bool,
+    ) -> Result<Self, SimError> {
+        let mut plant = plant.into();
+        let y = plant.initial_state(cfg)?;
         let nj = plant.nj();
-        let k3 = 3 * plant.model.n_arms();
-        let names = trace_columns(plant.dofs(), cfg.reference.is_some(), with_signals);
+        let k3 = plant.wrench_len();
+        let names = plant.trace_columns(cfg.reference.is_some(), with_signals);
         let trace = Trace::new(names, cfg.rows());
         let row = vec![0.0; trace.ncols()];
         Ok(PlantSide {
@@ -84,9 +88,7 @@ impl PlantSide {
     /// the held torque, plus noise. Call [`PlantSide::prepare`] first.
     pub fn sample(&mut self) -> &SensorSnapshot {
         debug_assert!(self.evaluated);
-        let (q, qd, xo, xod) = self.plant.split(&self.y);
-        self.sampler
-            .sample(self.t, q, qd, xo, xod, &self.plant.ws.wrench);
+        self.plant.sample(&mut self.sampler, self.t, &self.y);
         self.sampler.snapshot()
     }
 
@@ -122,7 +124,7 @@ impl PlantSide {
             self.plant.evaluate(self.t, &self.y, self.actuator.tau())?;
             self.evaluated = true;
         }
-        internal_wrench(&self.plant.ws.wt, &self.plant.ws.wrench, &mut self.f_int);
+        self.plant.internal_wrench(&mut self.f_int);
         let rec = Record {
             t: self.t,
             r: reference,
@@ -132,7 +134,7 @@ impl PlantSide {
             held: self.actuator.seq(),
             sig: signals,
         };
-        fill_row(&mut self.row, &self.plant, &self.y, &rec);
+        self.plant.fill_row(&mut self.row, &self.y, &rec);
         // Never write a non-finite value: a row that has one ends the run (outputs.md).
         if let Some(c) = self.row.iter().position(|v| !v.is_finite()) {
             return Err(SimError::Diverged {
@@ -155,8 +157,8 @@ impl PlantSide {
         let t0 = self.t;
         self.evaluated = false;
         self.checked = false;
-        self.rk
-            .integrate(&mut self.plant, t0, t1, &mut self.y, self.actuator.tau())?;
+        self.plant
+            .integrate(&mut self.rk, t0, t1, &mut self.y, self.actuator.tau())?;
         self.t = t1;
         // `Rk4::integrate` ends with the evaluation at (t1, y, τ) and its check.
         self.evaluated = true;
@@ -169,25 +171,25 @@ impl PlantSide {
         self.t
     }
 
-    /// The flat plant state `y = [q, q̇, x_o, ẋ_o]`.
+    /// The flat plant state (planar `[q, q̇, x_o, ẋ_o]`; spatial `[q, q̇, p_o, quat_o, ν_o]`).
     pub fn state(&self) -> &[f64] {
         &self.y
     }
 
     /// The plant (model, workspace, limits).
-    pub fn plant(&self) -> &Plant {
+    pub fn plant(&self) -> &PlantKind {
         &self.plant
     }
 
-    /// Wrist wrenches `F` (3k) at the current time under the held torque (valid after
-    /// [`PlantSide::prepare`] or a completed step).
+    /// Wrist wrenches `F` (3k planar, 6k spatial) at the current time under the held torque
+    /// (valid after [`PlantSide::prepare`] or a completed step).
     pub fn wrenches(&self) -> &[f64] {
-        &self.plant.ws.wrench
+        self.plant.wrench()
     }
 
-    /// Internal wrenches `F_I = (I − W†W) F` (3k) into `out`.
+    /// Internal wrenches `F_I = (I − W†W) F` into `out`.
     pub fn internal_wrenches_into(&self, out: &mut [f64]) {
-        internal_wrench(&self.plant.ws.wt, &self.plant.ws.wrench, out);
+        self.plant.internal_wrench(out);
     }
 
     /// The actuator (held torque, held sequence number, counters).

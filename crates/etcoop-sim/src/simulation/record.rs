@@ -87,3 +87,100 @@ pub(crate) fn fill_row(row: &mut [f64], plant: &Plant, y: &[f64], rec: &Record) 
         put(d);
     }
 }
+
+/// Column names of the trace of a spatial plant (docs/outputs.md): time; the object's position,
+/// orientation (unit quaternion, and `phi = atan2(R_zx, R_xx)`, the angle of its x axis above
+/// the horizontal, which is the planar φ when the object stays in the x–z plane) and twist; the
+/// reference columns of the x–z task `(p_x, p_z, φ)` when there is one; joints; 6-D wrenches
+/// `F{a}_{x,y,z,mx,my,mz}` and internal wrenches `FI{a}_…`; residual, `sent`, `held_seq`
+/// (and `V`, `D`).
+pub fn spatial_trace_columns(
+    dofs: &[usize],
+    with_reference: bool,
+    with_signals: bool,
+) -> Vec<String> {
+    let mut c: Vec<String> = [
+        "t", "px", "py", "pz", "quat_w", "quat_x", "quat_y", "quat_z", "phi", "vx", "vy", "vz",
+        "wx", "wy", "wz",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    if with_reference {
+        for s in ["pxd", "pzd", "phid", "epx", "epz", "ephi"] {
+            c.push(s.into());
+        }
+    }
+    for prefix in ["q", "qd", "tau"] {
+        for (a, &n) in dofs.iter().enumerate() {
+            for j in 0..n {
+                c.push(format!("{prefix}{}_{}", a + 1, j + 1));
+            }
+        }
+    }
+    for prefix in ["F", "FI"] {
+        for a in 0..dofs.len() {
+            for s in ["x", "y", "z", "mx", "my", "mz"] {
+                c.push(format!("{prefix}{}_{s}", a + 1));
+            }
+        }
+    }
+    c.push("residual".into());
+    c.push("sent".into());
+    c.push("held_seq".into());
+    if with_signals {
+        c.push("V".into());
+        c.push("D".into());
+    }
+    c
+}
+
+/// Fill `row` for a spatial plant from its last evaluation and `rec`.
+pub(crate) fn fill_row_spatial(
+    row: &mut [f64],
+    plant: &crate::spatial_plant::SpatialPlant,
+    y: &[f64],
+    rec: &Record,
+) {
+    let (q, qd, x, nu) = plant.split(y);
+    let quat = plant.quaternion(y);
+    let r = x.rotation;
+    let p = x.translation;
+    let phi = r[(2, 0)].atan2(r[(0, 0)]);
+    let mut i = 0;
+    let mut put = |v: f64| {
+        row[i] = if v == 0.0 { 0.0 } else { v };
+        i += 1;
+    };
+    put(rec.t);
+    [p.x, p.y, p.z].iter().for_each(|v| put(*v));
+    quat.iter().for_each(|v| put(*v));
+    put(phi);
+    nu.iter().for_each(|v| put(*v));
+    if let Some(rf) = rec.r {
+        rf.x.iter().for_each(|v| put(*v));
+        let xo = [p.x, p.z, phi];
+        for c in 0..3 {
+            let e = rf.x[c] - xo[c];
+            put(if c == 2 {
+                etcoop_model::wrap_angle(e)
+            } else {
+                e
+            });
+        }
+    }
+    q.iter().chain(qd).chain(rec.tau).for_each(|v| put(*v));
+    plant
+        .ws
+        .wrench
+        .iter()
+        .chain(rec.f_int)
+        .for_each(|v| put(*v));
+    put(plant.constraint_residual());
+    put(rec.sent as f64);
+    put(rec.held.map(|s| s as f64).unwrap_or(0.0));
+    if let Some((v, d)) = rec.sig {
+        put(v);
+        put(d);
+    }
+}

@@ -1,0 +1,388 @@
+//! The spatial plant: the 3-D closed chain of `etcoop-model` (theory §4 in 3-D) as an ODE with a
+//! flat state `y = [q (Σn), q̇ (Σn), p_o (3), quat_o (4: w, x, y, z), ν_o (6: v_o, ω_o)]`,
+//! the joint disturbance, actuator saturation at the effort limits, and the divergence checks.
+//!
+//! Orientation: the object's rotation is a unit quaternion integrated with the world-frame
+//! angular velocity, `quaṫ = ½ (0, ω_o) ⊗ quat`; RK4 integrates all 4 components and the
+//! quaternion is renormalised after every step ([`OdePlant::project`]); every evaluation also
+//! normalises before building `R_o`. The grasp error is measured on SE(3)
+//! (position difference and `log(R_e R_gᵀ)`, see `arm_terms`). Applied torque: the held command
+//! clipped to `±effort_limit` per joint (joints without a limit are not clipped).
+use crate::disturbance::Disturbance;
+use crate::error::SimError;
+use crate::integrator::OdePlant;
+use crate::plant::DivergenceLimits;
+use etcoop_model::linalg::sigma_min_into;
+use etcoop_model::spatial::algorithms::closed_chain::closed_chain_dynamics;
+use etcoop_model::spatial::algorithms::grasp_map::internal_wrench;
+use etcoop_model::spatial::se3::{
+    quat_normalise, quat_rate, quat_to_rotation, rotation_to_quat, Pose, Vec3,
+};
+use etcoop_model::spatial::{SpatialSystem, SpatialSystemData};
+use nalgebra::DMatrix;
+
+/// The initial state of a spatial run: object pose and twist, and the joint-angle guesses for
+/// inverse kinematics (stacked, Σn).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SpatialStart {
+    /// `X_W_O(0)`.
+    pub pose: Pose,
+    /// `ν_o(0) = (v_o, ω_o)`, world axes.
+    pub twist: [f64; 6],
+    /// Inverse-kinematics start per joint (Σn).
+    pub q_guess: Vec<f64>,
+}
+
+/// Largest admissible mismatch `|J_i q̇_i − W_iᵀ ν_o|` of the initial velocity (the twist must be
+/// one the chain can follow).
+pub const INITIAL_TWIST_TOLERANCE: f64 = 1e-9;
+
+/// The spatial plant and its scratch memory.
+#[derive(Clone, Debug)]
+pub struct SpatialPlant {
+    /// The true system.
+    pub model: SpatialSystem,
+    /// Scratch memory; after [`SpatialPlant::evaluate`] it holds the state's kinematics, `F`, `q̈`, `ν̇_o`.
+    pub ws: SpatialSystemData,
+    /// Joint disturbance.
+    pub disturbance: Disturbance,
+    /// Divergence thresholds.
+    pub limits: DivergenceLimits,
+    /// Initial state.
+    pub start: SpatialStart,
+    dofs: Vec<usize>,
+    tau_d: Vec<f64>,
+    tau_applied: Vec<f64>,
+    effort: Vec<f64>,
+    gram: DMatrix<f64>,
+}
+
+impl SpatialPlant {
+    /// Build the plant; `model` must be validated.
+    pub fn new(
+        model: SpatialSystem,
+        disturbance: Disturbance,
+        limits: DivergenceLimits,
+        start: SpatialStart,
+    ) -> Self {
+        let ws = model.data();
+        let dofs: Vec<usize> = model.arms.iter().map(|a| a.dof()).collect();
+        let nj = model.n_joints();
+        let effort = model
+            .arms
+            .iter()
+            .flat_map(|a| {
+                a.bodies
+                    .iter()
+                    .map(|b| b.effort_limit.unwrap_or(f64::INFINITY))
+            })
+            .collect();
+        let nmax = dofs.iter().copied().max().unwrap_or(1).min(6);
+        SpatialPlant {
+            model,
+            ws,
+            disturbance,
+            limits,
+            start,
+            dofs,
+            tau_d: vec![0.0; nj],
+            tau_applied: vec![0.0; nj],
+            effort,
+            gram: DMatrix::zeros(nmax, nmax),
+        }
+    }
+
+    /// Total joints `Σn`.
+    pub fn nj(&self) -> usize {
+        self.tau_d.len()
+    }
+
+    /// Length of the flat state, `2 Σn + 13`.
+    pub fn state_len(&self) -> usize {
+        2 * self.nj() + 13
+    }
+
+    /// Joint counts per arm.
+    pub fn dofs(&self) -> &[usize] {
+        &self.dofs
+    }
+
+    /// Consistent initial state from [`SpatialPlant::start`]: inverse kinematics per arm, then
+    /// `q̇_i = J_i⁺ W_iᵀ ν_o`, which must reproduce `W_iᵀ ν_o` (an admissible twist).
+    pub fn initial_state(&mut self) -> Result<Vec<f64>, SimError> {
+        let st = self.start.clone();
+        let q = self.model.grasp_configuration(&st.pose, &st.q_guess)?;
+        for (i, s) in self
+            .model
+            .jacobian_sigma_min(q.as_slice())
+            .iter()
+            .enumerate()
+        {
+            if *s < self.limits.min_sigma {
+                return Err(SimError::Singular {
+                    t: 0.0,
+                    arm: i,
+                    sigma_min: *s,
+                });
+            }
+        }
+        let nj = self.nj();
+        let mut y = vec![0.0; self.state_len()];
+        y[..nj].copy_from_slice(q.as_slice());
+        let mut d = self.model.data();
+        etcoop_model::spatial::algorithms::arm_terms::arm_terms(
+            &self.model,
+            &mut d,
+            q.as_slice(),
+            &vec![0.0; nj],
+            &st.pose,
+            &st.twist,
+        );
+        let mut o = 0;
+        for (i, arm) in self.model.arms.iter().enumerate() {
+            let n = arm.dof();
+            let ve = d.wt[i] * nalgebra::Vector6::from_column_slice(&st.twist);
+            let jac = &d.arms[i].jac;
+            let pinv = jac
+                .clone()
+                .pseudo_inverse(1e-12)
+                .map_err(|e| SimError::Config(format!("pseudo-inverse of J: {e}")))?;
+            let ve_d = nalgebra::DVector::from_column_slice(ve.as_slice());
+            let qd = &pinv * &ve_d;
+            let err = (jac * &qd - ve_d).abs().max();
+            if err > INITIAL_TWIST_TOLERANCE {
+                return Err(SimError::Config(format!(
+                    "object.initial_velocity: arm {} cannot follow this twist (|J q̇ − Wᵀν| = {err:.3e}); the chain's mobility is limited",
+                    i + 1
+                )));
+            }
+            y[nj + o..nj + o + n].copy_from_slice(qd.as_slice());
+            o += n;
+        }
+        let p = st.pose.translation;
+        y[2 * nj..2 * nj + 3].copy_from_slice(&[p.x, p.y, p.z]);
+        y[2 * nj + 3..2 * nj + 7].copy_from_slice(&rotation_to_quat(&st.pose.rotation));
+        y[2 * nj + 7..].copy_from_slice(&st.twist);
+        Ok(y)
+    }
+
+    /// Split the flat state: `(q, q̇, X_W_O, ν_o)` (the rotation from the normalised quaternion).
+    pub fn split<'a>(&self, y: &'a [f64]) -> (&'a [f64], &'a [f64], Pose, [f64; 6]) {
+        let nj = self.nj();
+        let p = Vec3::new(y[2 * nj], y[2 * nj + 1], y[2 * nj + 2]);
+        let quat = [y[2 * nj + 3], y[2 * nj + 4], y[2 * nj + 5], y[2 * nj + 6]];
+        let nu = std::array::from_fn(|c| y[2 * nj + 7 + c]);
+        (
+            &y[..nj],
+            &y[nj..2 * nj],
+            Pose::new(quat_to_rotation(quat), p),
+            nu,
+        )
+    }
+
+    /// The object quaternion `(w, x, y, z)` of a state.
+    pub fn quaternion(&self, y: &[f64]) -> [f64; 4] {
+        let nj = self.nj();
+        quat_normalise([y[2 * nj + 3], y[2 * nj + 4], y[2 * nj + 5], y[2 * nj + 6]])
+    }
+
+    /// Evaluate the closed-chain dynamics at `(t, y)` with the held torque `tau` (clipped to the
+    /// effort limits); results in `ws`.
+    pub fn evaluate(&mut self, t: f64, y: &[f64], tau: &[f64]) -> Result<(), SimError> {
+        self.disturbance.eval(t, &self.dofs, &mut self.tau_d);
+        for ((a, &c), &e) in self.tau_applied.iter_mut().zip(tau).zip(&self.effort) {
+            *a = c.clamp(-e, e);
+        }
+        let nj = self.nj();
+        let (q, qd) = (&y[..nj], &y[nj..2 * nj]);
+        let p = Vec3::new(y[2 * nj], y[2 * nj + 1], y[2 * nj + 2]);
+        let quat = [y[2 * nj + 3], y[2 * nj + 4], y[2 * nj + 5], y[2 * nj + 6]];
+        let x = Pose::new(quat_to_rotation(quat), p);
+        let nu: [f64; 6] = std::array::from_fn(|c| y[2 * nj + 7 + c]);
+        closed_chain_dynamics(
+            &self.model,
+            &mut self.ws,
+            q,
+            qd,
+            &x,
+            &nu,
+            &self.tau_applied,
+            &self.tau_d,
+        )
+        .map_err(|e| SimError::Diverged {
+            t,
+            reason: e.to_string(),
+        })
+    }
+
+    /// The joint disturbance of the last evaluation.
+    pub fn tau_d(&self) -> &[f64] {
+        &self.tau_d
+    }
+
+    /// The torque applied in the last evaluation (the command clipped to the effort limits).
+    pub fn tau_applied(&self) -> &[f64] {
+        &self.tau_applied
+    }
+
+    /// `ẏ = f(t, y, τ)` into `dy`.
+    pub fn derivative(
+        &mut self,
+        t: f64,
+        y: &[f64],
+        tau: &[f64],
+        dy: &mut [f64],
+    ) -> Result<(), SimError> {
+        self.evaluate(t, y, tau)?;
+        let nj = self.nj();
+        dy[..nj].copy_from_slice(&y[nj..2 * nj]);
+        dy[nj..2 * nj].copy_from_slice(&self.ws.qdd);
+        dy[2 * nj..2 * nj + 3].copy_from_slice(&y[2 * nj + 7..2 * nj + 10]);
+        let quat = quat_normalise([y[2 * nj + 3], y[2 * nj + 4], y[2 * nj + 5], y[2 * nj + 6]]);
+        let w = [y[2 * nj + 10], y[2 * nj + 11], y[2 * nj + 12]];
+        dy[2 * nj + 3..2 * nj + 7].copy_from_slice(&quat_rate(quat, w));
+        dy[2 * nj + 7..].copy_from_slice(&self.ws.xodd);
+        Ok(())
+    }
+
+    /// Largest grasp position error `max_i |ε_i,pos|` (m) of the last evaluation.
+    pub fn constraint_residual(&self) -> f64 {
+        self.ws
+            .eps
+            .chunks(6)
+            .map(|e| (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]).sqrt())
+            .fold(0.0, f64::max)
+    }
+
+    /// Largest grasp orientation error `max_i |log(R_e R_gᵀ)|` (rad) of the last evaluation.
+    pub fn constraint_residual_rotation(&self) -> f64 {
+        self.ws
+            .eps
+            .chunks(6)
+            .map(|e| (e[3] * e[3] + e[4] * e[4] + e[5] * e[5]).sqrt())
+            .fold(0.0, f64::max)
+    }
+
+    /// Internal wrenches `F_I = (I − W†W) F` (6k) of the last evaluation into `out`.
+    pub fn internal_wrench(&self, out: &mut [f64]) {
+        internal_wrench(&self.ws.wt, &self.ws.wrench, out);
+    }
+
+    /// Check the state of the last evaluation against the divergence limits (all but the
+    /// singular-arm check, [`SpatialPlant::check_sigma`]). No allocation.
+    pub fn check(&self, t: f64, y: &[f64]) -> Result<(), SimError> {
+        if let Some(i) = y.iter().position(|v| !v.is_finite()) {
+            return Err(SimError::Diverged {
+                t,
+                reason: format!("state component {i} is not finite"),
+            });
+        }
+        let r = self.constraint_residual();
+        if r.is_nan() || r > self.limits.max_constraint_error {
+            return Err(SimError::Diverged {
+                t,
+                reason: format!(
+                    "grasp constraint blew up (|ε| = {r:.3e} m > {:.1e} m)",
+                    self.limits.max_constraint_error
+                ),
+            });
+        }
+        let nj = self.nj();
+        if let Some(v) = y[nj..2 * nj]
+            .iter()
+            .map(|v| v.abs())
+            .find(|v| *v > self.limits.max_joint_speed)
+        {
+            return Err(SimError::Diverged {
+                t,
+                reason: format!(
+                    "joint speed {v:.1} rad/s exceeds {:.0} rad/s",
+                    self.limits.max_joint_speed
+                ),
+            });
+        }
+        let p0 = self.start.pose.translation;
+        let ex = (Vec3::new(y[2 * nj], y[2 * nj + 1], y[2 * nj + 2]) - p0).norm();
+        if ex > self.limits.max_object_excursion {
+            return Err(SimError::Diverged {
+                t,
+                reason: format!(
+                    "object moved {ex:.2} m from its start (limit {:.1} m)",
+                    self.limits.max_object_excursion
+                ),
+            });
+        }
+        Ok(())
+    }
+
+    /// The smallest singular value of each arm's 6 × n tool Jacobian in the last evaluation
+    /// against `limits.min_sigma` (in-place Jacobi on `JᵀJ`; no allocation).
+    pub fn check_sigma(&mut self, t: f64) -> Result<(), SimError> {
+        for (i, d) in self.ws.arms.iter().enumerate() {
+            let s = sigma_min_into(&d.jac, &mut self.gram);
+            if s < self.limits.min_sigma {
+                return Err(SimError::Singular {
+                    t,
+                    arm: i,
+                    sigma_min: s,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Kinetic energy `½ q̇ᵀ M q̇ + ½ m |v_o|² + ½ ω_oᵀ I_W ω_o` at `y` (evaluates the model).
+    pub fn kinetic_energy(&mut self, y: &[f64]) -> f64 {
+        let nj = self.nj();
+        let zeros = vec![0.0; nj];
+        let _ = self.evaluate(0.0, y, &zeros);
+        let (_, qd, x, nu) = self.split(y);
+        let mut e = 0.0;
+        let mut o = 0;
+        for d in &self.ws.arms {
+            let n = d.mass.nrows();
+            for r in 0..n {
+                for c in 0..n {
+                    e += 0.5 * qd[o + r] * d.mass[(r, c)] * qd[o + c];
+                }
+            }
+            o += n;
+        }
+        let v = Vec3::new(nu[0], nu[1], nu[2]);
+        let w = Vec3::new(nu[3], nu[4], nu[5]);
+        let iw = x.rotation * self.model.object.inertia * x.rotation.transpose();
+        e + 0.5 * self.model.object.mass * v.norm_squared() + 0.5 * w.dot(&(iw * w))
+    }
+}
+
+impl OdePlant for SpatialPlant {
+    #[inline]
+    fn derivative(
+        &mut self,
+        t: f64,
+        y: &[f64],
+        tau: &[f64],
+        dy: &mut [f64],
+    ) -> Result<(), SimError> {
+        SpatialPlant::derivative(self, t, y, tau, dy)
+    }
+    #[inline]
+    fn evaluate(&mut self, t: f64, y: &[f64], tau: &[f64]) -> Result<(), SimError> {
+        SpatialPlant::evaluate(self, t, y, tau)
+    }
+    #[inline]
+    fn constraint_residual(&self) -> f64 {
+        SpatialPlant::constraint_residual(self)
+    }
+    #[inline]
+    fn check(&mut self, t: f64, y: &[f64]) -> Result<(), SimError> {
+        SpatialPlant::check(self, t, y)?;
+        self.check_sigma(t)
+    }
+    #[inline]
+    fn project(&self, y: &mut [f64]) {
+        let nj = self.nj();
+        let q = quat_normalise([y[2 * nj + 3], y[2 * nj + 4], y[2 * nj + 5], y[2 * nj + 6]]);
+        y[2 * nj + 3..2 * nj + 7].copy_from_slice(&q);
+    }
+}
