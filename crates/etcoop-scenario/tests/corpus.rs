@@ -219,17 +219,28 @@ fn sample_time_fits_the_duration() {
     // 6.28 / 0.01 is not exactly 628 in floating point: accepted.
     assert!(load("paper-passive", &sets(&["duration=6.28"])).is_ok());
     // The run ends exactly at `duration`, and its last state is checked like every other.
-    let c = load("paper-passive", &sets(&["sample_time=0.25", "duration=1.0"])).unwrap();
+    let c = load(
+        "paper-passive",
+        &sets(&["sample_time=0.25", "duration=1.0"]),
+    )
+    .unwrap();
     let (out, _) = c.run().unwrap();
     assert_eq!(out.trace.nrows(), 5);
     assert_eq!(out.trace.row(4)[0], 1.0);
     let c = load(
         "paper-passive",
-        &sets(&["sample_time=0.5", "duration=1.0", "plant.max_constraint_error=1e-12"]),
+        &sets(&[
+            "sample_time=0.5",
+            "duration=1.0",
+            "plant.max_constraint_error=1e-12",
+        ]),
     )
     .unwrap();
     let (out, _) = c.run().unwrap();
-    assert!(out.summary.diverged, "a residual above the limit must be reported");
+    assert!(
+        out.summary.diverged,
+        "a residual above the limit must be reported"
+    );
 }
 
 #[test]
