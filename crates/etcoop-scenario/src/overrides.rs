@@ -5,6 +5,10 @@
 //! Missing table keys are created (and then rejected by `deny_unknown_fields` if not a field).
 use toml::Value;
 
+/// Most `.`-separated segments of a `--set` key (deeper keys would build value trees deep
+/// enough to overflow the stack; no scenario field is deeper than a few levels).
+pub const MAX_KEY_DEPTH: usize = 32;
+
 /// Apply one `key=value` override.
 pub fn apply(root: &mut Value, set: &str) -> Result<(), String> {
     let (key, raw) = set.split_once('=').ok_or("expected key=value")?;
@@ -14,6 +18,12 @@ pub fn apply(root: &mut Value, set: &str) -> Result<(), String> {
     }
     let value = parse_value(raw.trim());
     let parts: Vec<&str> = key.split('.').collect();
+    if parts.len() > MAX_KEY_DEPTH {
+        return Err(format!(
+            "key of {} segments exceeds the limit of {MAX_KEY_DEPTH}",
+            parts.len()
+        ));
+    }
     let mut cur = root;
     for (i, p) in parts.iter().enumerate() {
         let last = i + 1 == parts.len();

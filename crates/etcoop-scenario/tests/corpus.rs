@@ -204,6 +204,13 @@ fn work_is_bounded_by_the_limits() {
         )],
         "network.interferers",
     );
+    // A `--set` key deep enough to overflow the stack (65 000 levels did, before the limit).
+    let deep = format!("{}b=1", "a.".repeat(65_000));
+    let e = load("paper", &sets(&[&deep])).unwrap_err();
+    assert!(
+        matches!(e, ScenarioError::Override { .. }) && e.to_string().contains("limit of 32"),
+        "{e}"
+    );
     // Huge integers where a float is expected.
     field_err("paper", &["gravity=9223372036854775807"], "gravity");
     // Any 64-bit seed is fine.
