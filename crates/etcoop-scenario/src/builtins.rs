@@ -60,6 +60,16 @@ pub const BUILTINS: &[(&str, &str, &str)] = &[
         "the paper scenario over TrueTime's 802.11b WLAN with an interference node (BWshare 0.2)",
         include_str!("../../../scenarios/paper-wlan.toml"),
     ),
+    (
+        "paper-3d-passive",
+        "two SCORBOT-ER VPlus arms and the 5 kg bar with zero torque: the 3-D chain falls and swings",
+        include_str!("../../../scenarios/paper-3d-passive.toml"),
+    ),
+    (
+        "paper-3d",
+        "the paper's 3-D system (two 5-DOF SCORBOT-ER VPlus arms, 5 kg bar) under gravity compensation until the 3-D laws",
+        include_str!("../../../scenarios/paper-3d.toml"),
+    ),
 ];
 
 /// Names of the built-ins.

@@ -24,8 +24,10 @@ use etcoop_sim::RunConfig;
 pub struct Compiled {
     /// The spec it came from (after overrides).
     pub spec: ScenarioSpec,
-    /// The true system.
+    /// The true planar system (for a spatial scenario: no arms; its model is in `spatial`).
     pub model: SystemModel,
+    /// The true spatial system and its start (spatial scenarios only).
+    pub spatial: Option<crate::spatial::SpatialScenario>,
     /// Timing and initial state.
     pub run: RunConfig,
     /// Divergence limits.
@@ -113,7 +115,12 @@ pub fn compile(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
     positive("sample_time", spec.sample_time)?;
     positive("plant_step", spec.plant_step)?;
     check_timing(&spec)?;
-    finite("object.initial_pose", &spec.object.initial_pose)?;
+    if crate::spatial::is_spatial(&spec) {
+        return crate::spatial::compile_spatial(spec);
+    }
+    crate::spatial::require_planar(&spec)?;
+    let x0 = spec.object.initial_pose.expect("checked by require_planar");
+    finite("object.initial_pose", &x0)?;
     finite("object.initial_velocity", &spec.object.initial_velocity)?;
     if spec.arms.is_empty() {
         return Err(field("arms", "at least one arm is needed"));
@@ -139,7 +146,7 @@ pub fn compile(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
             } else {
                 a.name.clone()
             },
-            base: a.base,
+            base: a.base.expect("checked by require_planar"),
             base_angle: a.base_angle,
             links: a
                 .links
@@ -161,14 +168,14 @@ pub fn compile(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
                 .tool_offset
                 .unwrap_or([a.links.last().map(|l| l.length).unwrap_or(0.0), 0.0]),
             tool_angle: a.tool_angle,
-            elbow: a.elbow,
+            elbow: a.elbow.expect("checked by require_planar"),
         })
         .collect();
     let grasps = spec
         .arms
         .iter()
         .map(|a| Grasp {
-            point: a.grasp.point,
+            point: a.grasp.point.expect("checked by require_planar"),
             angle: a.grasp.angle,
         })
         .collect();
@@ -176,7 +183,7 @@ pub fn compile(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
         arms,
         object: ObjectModel {
             mass: spec.object.mass,
-            inertia: spec.object.inertia,
+            inertia: spec.object.inertia.expect("checked by require_planar"),
             length: spec.object.length,
             height: spec.object.height,
         },
@@ -206,9 +213,7 @@ pub fn compile(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
         }
     }
     // Start configuration: reachable and non-singular.
-    model
-        .grasp_configuration(spec.object.initial_pose)
-        .map_err(model_error)?;
+    model.grasp_configuration(x0).map_err(model_error)?;
     let p = &spec.plant;
     let limits = DivergenceLimits {
         max_constraint_error: p.max_constraint_error,
@@ -269,7 +274,7 @@ pub fn compile(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
         duration: spec.duration,
         sample_time: spec.sample_time,
         plant_step: spec.plant_step,
-        x0: spec.object.initial_pose,
+        x0,
         v0: spec.object.initial_velocity,
         reference: spec.reference.clone(),
         continuous: spec.trigger_evaluation == Evaluation::Continuous,
@@ -280,6 +285,7 @@ pub fn compile(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
     let c = Compiled {
         spec,
         model,
+        spatial: None,
         run,
         limits,
     };
@@ -294,7 +300,7 @@ fn check_initial_speed(
     spec: &ScenarioSpec,
     limits: &DivergenceLimits,
 ) -> Result<(), ScenarioError> {
-    let x0 = spec.object.initial_pose;
+    let x0 = spec.object.initial_pose.expect("checked by require_planar");
     let q = model.grasp_configuration(x0).map_err(model_error)?;
     let qd = model.grasp_velocity(&q, x0, spec.object.initial_velocity);
     if let Some(v) = qd
@@ -314,7 +320,7 @@ fn check_initial_speed(
 }
 
 /// Interference send decisions over the run are bounded (each one can queue a frame).
-fn check_interference(spec: &ScenarioSpec) -> Result<(), ScenarioError> {
+pub(crate) fn check_interference(spec: &ScenarioSpec) -> Result<(), ScenarioError> {
     if let crate::network::NetworkSpec::Wlan(w) = &spec.network {
         let decisions: f64 = w.interferers.iter().map(|i| spec.duration / i.period).sum();
         if decisions > MAX_INTERFERER_DECISIONS {
@@ -331,7 +337,7 @@ fn check_interference(spec: &ScenarioSpec) -> Result<(), ScenarioError> {
 
 /// Controllers that track the reference: it must be sampled well (Nyquist) and stay within
 /// every arm's reach and within `plant.max_object_excursion` of the start.
-fn check_reference(c: &Compiled) -> Result<(), ScenarioError> {
+pub(crate) fn check_reference(c: &Compiled) -> Result<(), ScenarioError> {
     let Some(r) = &c.spec.reference else {
         return Ok(());
     };
@@ -393,7 +399,7 @@ const REFERENCE_FIELDS: &str =
     "reference.center, reference.amplitude, reference.rate, reference.phi, reference.pose";
 
 /// Rules that read the controller's Lyapunov signals need a controller that exposes them.
-fn check_trigger_signals(c: &Compiled) -> Result<(), ScenarioError> {
+pub(crate) fn check_trigger_signals(c: &Compiled) -> Result<(), ScenarioError> {
     if matches!(
         c.spec.trigger,
         TriggerSpec::Lyapunov(_) | TriggerSpec::Dynamic(_)
@@ -488,7 +494,7 @@ fn check_ac(p: &etcoop_sim::controllers::et_ac::EtAcParams) -> Result<(), Scenar
     check_model_error(p.model_error)
 }
 
-fn check_trigger(t: &TriggerSpec) -> Result<(), ScenarioError> {
+pub(crate) fn check_trigger(t: &TriggerSpec) -> Result<(), ScenarioError> {
     let nonneg = |n: &str, v: f64| {
         if v.is_finite() && v >= 0.0 {
             Ok(())
@@ -592,7 +598,22 @@ pub fn belief(model: &SystemModel, model_error: f64) -> SystemModel {
 }
 
 impl Compiled {
-    /// A fresh plant for this scenario.
+    /// A fresh plant of this scenario's kind (planar or spatial).
+    pub fn plant_kind(&self) -> etcoop_sim::plant_kind::PlantKind {
+        match &self.spatial {
+            Some(s) => etcoop_sim::spatial_plant::SpatialPlant::new(
+                s.model.clone(),
+                self.spec.disturbance.clone(),
+                self.limits.clone(),
+                s.start.clone(),
+            )
+            .into(),
+            None => self.plant().into(),
+        }
+    }
+
+    /// A fresh planar plant for this scenario (a spatial scenario's is
+    /// [`Compiled::plant_kind`]).
     pub fn plant(&self) -> Plant {
         Plant::new(
             self.model.clone(),
@@ -603,6 +624,17 @@ impl Compiled {
 
     /// A fresh controller for this scenario.
     pub fn controller(&self) -> Box<dyn Controller> {
+        if let Some(s) = &self.spatial {
+            return match &self.spec.controller {
+                ControllerSpec::GravityCompensation { model_error } => Box::new(
+                    etcoop_sim::controllers::spatial_gravity_compensation::SpatialGravityCompensation::new(
+                        crate::spatial::belief_spatial(&s.model, *model_error),
+                    ),
+                ),
+                // compile_spatial admits no other kind.
+                _ => Box::new(Passive),
+            };
+        }
         match &self.spec.controller {
             ControllerSpec::None => Box::new(Passive),
             ControllerSpec::GravityCompensation { model_error } => {
@@ -660,10 +692,16 @@ impl Compiled {
                 rho,
                 beta,
                 lipschitz,
-            } => Box::new(StateError {
-                sigma: vec![rho * beta / lipschitz; self.model.n_arms()],
-                dofs: self.model.arms.iter().map(|a| a.dof()).collect(),
-            }),
+            } => {
+                let dofs: Vec<usize> = match &self.spatial {
+                    Some(s) => s.model.arms.iter().map(|a| a.dof()).collect(),
+                    None => self.model.arms.iter().map(|a| a.dof()).collect(),
+                };
+                Box::new(StateError {
+                    sigma: vec![rho * beta / lipschitz; dofs.len()],
+                    dofs,
+                })
+            }
         }
     }
 
@@ -695,7 +733,7 @@ impl Compiled {
         &self,
         blocks: etcoop_sim::Blocks,
     ) -> Result<etcoop_sim::Simulation, etcoop_sim::SimError> {
-        etcoop_sim::Simulation::new(self.run.clone(), self.plant(), blocks)
+        etcoop_sim::Simulation::new(self.run.clone(), self.plant_kind(), blocks)
     }
 
     /// The metrics of a finished run, added to its summary (transient window 2 s, or half the

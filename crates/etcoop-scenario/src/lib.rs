@@ -13,6 +13,7 @@ pub mod error;
 pub mod network;
 pub mod overrides;
 pub mod range;
+pub mod spatial;
 pub mod spec;
 pub mod validate;
 
@@ -20,13 +21,29 @@ pub use compile::{compile, Compiled};
 pub use error::ScenarioError;
 
 /// Load a scenario by built-in name or file path, apply `key=value` overrides, compile.
+/// A scenario file's relative `arms[].urdf` paths are read from the file's directory.
 pub fn load(name_or_path: &str, sets: &[String]) -> Result<Compiled, ScenarioError> {
     let (origin, text) = builtins::source(name_or_path)?;
-    load_text(&origin, &text, sets)
+    let dir = if builtins::names().contains(&name_or_path) {
+        None
+    } else {
+        std::path::Path::new(name_or_path).parent()
+    };
+    load_text_in(&origin, &text, sets, dir)
 }
 
 /// [`load`] from the TOML text itself; `origin` names it in errors (a file name, `built-in x`).
+/// Relative `arms[].urdf` paths are read from the current directory.
 pub fn load_text(origin: &str, text: &str, sets: &[String]) -> Result<Compiled, ScenarioError> {
+    load_text_in(origin, text, sets, None)
+}
+
+fn load_text_in(
+    origin: &str,
+    text: &str,
+    sets: &[String],
+    dir: Option<&std::path::Path>,
+) -> Result<Compiled, ScenarioError> {
     let origin = origin.to_string();
     let mut value: toml::Value = toml::from_str(text).map_err(|e| ScenarioError::Parse {
         origin: origin.clone(),
@@ -38,6 +55,9 @@ pub fn load_text(origin: &str, text: &str, sets: &[String]) -> Result<Compiled, 
             set: decode::clip(s),
             message: one_line(&m),
         })?;
+    }
+    if let Some(d) = dir {
+        spatial::resolve_urdf_paths(&mut value, d);
     }
     load_value(&origin, value)
 }

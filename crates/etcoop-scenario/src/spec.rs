@@ -155,6 +155,18 @@ pub struct PlantSpec {
     pub max_joint_speed: f64,
     /// Smallest admissible singular value of an arm Jacobian.
     pub min_sigma: f64,
+    /// Which engine integrates the plant: `exact` (the closed-chain model of theory §4,
+    /// integrated with RK4; the default and the only one so far).
+    pub engine: Engine,
+}
+
+/// The engine that integrates the plant.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Engine {
+    /// The closed-chain model (KKT with Baumgarte stabilisation) integrated with RK4.
+    #[default]
+    Exact,
 }
 
 impl Default for PlantSpec {
@@ -167,29 +179,54 @@ impl Default for PlantSpec {
             max_object_excursion: l.max_object_excursion,
             max_joint_speed: l.max_joint_speed,
             min_sigma: l.min_sigma,
+            engine: Engine::Exact,
         }
     }
 }
 
-/// The object.
+/// The object. Planar scenarios use `inertia`, `length`, `height`, `initial_pose` and
+/// `initial_velocity`; spatial ones (arms with `preset = "scorbot-er-vplus"` or `urdf`) use
+/// `inertia_diagonal` (and `inertia_products`), `size`, `initial_position`, `initial_rpy` and
+/// `initial_twist`.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct ObjectSpec {
     /// kg.
     pub mass: f64,
-    /// kg·m² about the centre of mass.
-    pub inertia: f64,
+    /// Planar: kg·m² about the centre of mass (normal to the plane).
+    #[serde(default)]
+    pub inertia: Option<f64>,
     /// m (drawing, URDF).
     #[serde(default)]
     pub length: f64,
     /// m (drawing).
     #[serde(default)]
     pub height: f64,
-    /// `(p_x, p_z, φ)` at t = 0.
-    pub initial_pose: [f64; 3],
-    /// Twist at t = 0.
+    /// Planar: `(p_x, p_z, φ)` at t = 0.
+    #[serde(default)]
+    pub initial_pose: Option<[f64; 3]>,
+    /// Planar: twist at t = 0.
     #[serde(default)]
     pub initial_velocity: [f64; 3],
+    /// Spatial: `(I_xx, I_yy, I_zz)` about the centre of mass in the object frame, kg·m².
+    #[serde(default)]
+    pub inertia_diagonal: Option<[f64; 3]>,
+    /// Spatial: `(I_xy, I_xz, I_yz)`, kg·m² (default 0).
+    #[serde(default)]
+    pub inertia_products: Option<[f64; 3]>,
+    /// Spatial: box size along the object's x, y, z, m (drawing, URDF).
+    #[serde(default)]
+    pub size: Option<[f64; 3]>,
+    /// Spatial: centre of mass at t = 0, world, m.
+    #[serde(default)]
+    pub initial_position: Option<[f64; 3]>,
+    /// Spatial: orientation at t = 0, URDF roll–pitch–yaw (`R_z(y) R_y(p) R_x(r)`), rad.
+    #[serde(default)]
+    pub initial_rpy: Option<[f64; 3]>,
+    /// Spatial: twist `(v_x, v_y, v_z, ω_x, ω_y, ω_z)` at t = 0, world axes (default 0; must be
+    /// one the chain can follow).
+    #[serde(default)]
+    pub initial_twist: Option<[f64; 6]>,
 }
 
 /// One arm.
@@ -199,17 +236,40 @@ pub struct ArmSpec {
     /// Name.
     #[serde(default)]
     pub name: String,
-    /// Parameter preset that supplies `links` (and `tool_offset`) when they are absent:
-    /// `scorbot-planar-3r`.
+    /// Parameter preset: `scorbot-planar-3r` (planar; supplies `links` and `tool_offset` when
+    /// they are absent) or `scorbot-er-vplus` (a spatial 5-DOF arm).
     #[serde(default)]
     pub preset: Option<String>,
-    /// Base position `(x, z)`, m.
-    pub base: [f64; 2],
-    /// Base angle, rad.
+    /// Spatial: a URDF file (relative paths from the scenario file's directory) with
+    /// revolute/continuous/fixed joints; `tool_frame` names the end-effector link.
+    #[serde(default)]
+    pub urdf: Option<String>,
+    /// Spatial: the URDF link that is the tool frame (default `tool`).
+    #[serde(default)]
+    pub tool_frame: Option<String>,
+    /// Planar: base position `(x, z)`, m.
+    #[serde(default)]
+    pub base: Option<[f64; 2]>,
+    /// Planar: base angle, rad.
     #[serde(default)]
     pub base_angle: f64,
-    /// IK branch.
-    pub elbow: Elbow,
+    /// Planar: IK branch.
+    #[serde(default)]
+    pub elbow: Option<Elbow>,
+    /// Spatial: base frame origin in the world, m.
+    #[serde(default)]
+    pub base_position: Option<[f64; 3]>,
+    /// Spatial: base frame orientation, URDF roll–pitch–yaw, rad (default 0).
+    #[serde(default)]
+    pub base_rpy: Option<[f64; 3]>,
+    /// Spatial: joint angles where inverse kinematics of the start pose begins, rad (default:
+    /// the preset's, or zeros).
+    #[serde(default)]
+    pub q_guess: Option<Vec<f64>>,
+    /// Spatial: effort limits per joint, N·m, replacing the model's (default: the preset's /
+    /// the URDF's).
+    #[serde(default)]
+    pub effort_limits: Option<Vec<f64>>,
     /// Tool point in the last link frame, m (default: the last link's tip).
     #[serde(default)]
     pub tool_offset: Option<[f64; 2]>,
@@ -218,19 +278,28 @@ pub struct ArmSpec {
     pub tool_angle: f64,
     /// The grasp on the object.
     pub grasp: GraspSpec,
-    /// Links from the base out.
+    /// Planar: links from the base out.
+    #[serde(default)]
     pub links: Vec<LinkSpec>,
 }
 
-/// A grasp.
+/// A grasp: planar `point` and `angle`, or spatial `position` and `rpy` (the tool frame in the
+/// object frame, `G_i`).
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct GraspSpec {
-    /// Grasp point in the object frame, m.
-    pub point: [f64; 2],
-    /// Tool angle relative to the object, rad.
+    /// Planar: grasp point in the object frame, m.
+    #[serde(default)]
+    pub point: Option<[f64; 2]>,
+    /// Planar: tool angle relative to the object, rad.
     #[serde(default)]
     pub angle: f64,
+    /// Spatial: tool-frame origin in the object frame, m.
+    #[serde(default)]
+    pub position: Option<[f64; 3]>,
+    /// Spatial: tool-frame orientation in the object frame, URDF roll–pitch–yaw, rad.
+    #[serde(default)]
+    pub rpy: Option<[f64; 3]>,
 }
 
 /// A link.
@@ -490,6 +559,8 @@ fn expand_presets(v: &mut toml::Value) -> Result<(), (String, String)> {
         };
         let name = p.as_str().unwrap_or("");
         match name {
+            // Spatial presets are expanded in compile (`crate::spatial`).
+            "scorbot-er-vplus" => {}
             "scorbot-planar-3r" => {
                 if !t.contains_key("links") {
                     let links: Vec<toml::Value> = etcoop_model::presets::scorbot_planar_links()
@@ -515,7 +586,9 @@ fn expand_presets(v: &mut toml::Value) -> Result<(), (String, String)> {
             other => {
                 return Err((
                     format!("arms[{i}].preset"),
-                    format!("unknown preset `{other}` (known: scorbot-planar-3r)"),
+                    format!(
+                        "unknown preset `{other}` (known: scorbot-planar-3r, scorbot-er-vplus)"
+                    ),
                 ))
             }
         }

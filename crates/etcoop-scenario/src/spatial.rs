@@ -1,0 +1,481 @@
+//! Spatial scenarios: arms with `preset = "scorbot-er-vplus"` or `urdf = "file.urdf"`, a 6-DOF
+//! object, 6-D grasps (docs/scenarios.md, "Spatial scenarios"). A scenario is spatial when any
+//! arm is; then every arm must be, and the planar-only fields must be absent (and vice versa).
+//! Validation happens here, once, with the field paths of the file.
+use crate::compile::{
+    check_interference, check_reference, check_trigger, check_trigger_signals, field, finite,
+    non_negative, positive, Compiled,
+};
+use crate::error::ScenarioError;
+use crate::spec::{ArmSpec, ControllerSpec, Evaluation, ScenarioSpec};
+use etcoop_model::spatial::presets::scorbot_er_vplus;
+use etcoop_model::spatial::se3::{rpy_to_rotation, Mat3, Pose, Vec3};
+use etcoop_model::spatial::{SpatialArm, SpatialGrasp, SpatialObject, SpatialSystem};
+use etcoop_model::{ModelError, ObjectModel, SystemModel};
+use etcoop_sim::disturbance::Disturbance;
+use etcoop_sim::plant::DivergenceLimits;
+use etcoop_sim::spatial_plant::{SpatialPlant, SpatialStart};
+use etcoop_sim::RunConfig;
+
+/// The spatial part of a compiled scenario: the true system and the start.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SpatialScenario {
+    /// The true spatial system.
+    pub model: SpatialSystem,
+    /// Initial object pose and twist, and the inverse-kinematics guesses.
+    pub start: SpatialStart,
+}
+
+/// The preset names of spatial arms.
+pub const SPATIAL_PRESETS: &[&str] = &["scorbot-er-vplus"];
+
+fn arm_is_spatial(a: &ArmSpec) -> bool {
+    a.urdf.is_some()
+        || a.preset
+            .as_deref()
+            .is_some_and(|p| SPATIAL_PRESETS.contains(&p))
+}
+
+/// Whether the scenario is spatial (some arm is).
+pub fn is_spatial(spec: &ScenarioSpec) -> bool {
+    spec.arms.iter().any(arm_is_spatial)
+}
+
+fn absent(present: bool, path: String, kind: &str) -> Result<(), ScenarioError> {
+    if present {
+        Err(field(
+            path,
+            format!("is a {kind} field; remove it (see docs/scenarios.md)"),
+        ))
+    } else {
+        Ok(())
+    }
+}
+
+fn required<T: Copy>(v: Option<T>, path: &str, what: &str) -> Result<T, ScenarioError> {
+    v.ok_or_else(|| field(path, format!("is required for {what}")))
+}
+
+/// A planar scenario has its planar fields and none of the spatial ones.
+pub fn require_planar(spec: &ScenarioSpec) -> Result<(), ScenarioError> {
+    let o = &spec.object;
+    required(o.inertia, "object.inertia", "a planar object")?;
+    required(o.initial_pose, "object.initial_pose", "a planar object")?;
+    for (n, p) in [
+        ("inertia_diagonal", o.inertia_diagonal.is_some()),
+        ("inertia_products", o.inertia_products.is_some()),
+        ("size", o.size.is_some()),
+        ("initial_position", o.initial_position.is_some()),
+        ("initial_rpy", o.initial_rpy.is_some()),
+        ("initial_twist", o.initial_twist.is_some()),
+    ] {
+        absent(p, format!("object.{n}"), "spatial (3-D object)")?;
+    }
+    for (i, a) in spec.arms.iter().enumerate() {
+        let pre = format!("arms[{i}]");
+        required(a.base, &format!("{pre}.base"), "a planar arm")?;
+        required(a.elbow, &format!("{pre}.elbow"), "a planar arm")?;
+        required(
+            a.grasp.point,
+            &format!("{pre}.grasp.point"),
+            "a planar grasp",
+        )?;
+        for (n, p) in [
+            ("base_position", a.base_position.is_some()),
+            ("base_rpy", a.base_rpy.is_some()),
+            ("q_guess", a.q_guess.is_some()),
+            ("effort_limits", a.effort_limits.is_some()),
+            ("tool_frame", a.tool_frame.is_some()),
+            ("grasp.position", a.grasp.position.is_some()),
+            ("grasp.rpy", a.grasp.rpy.is_some()),
+        ] {
+            absent(p, format!("{pre}.{n}"), "spatial-arm")?;
+        }
+    }
+    Ok(())
+}
+
+/// The fields the start configuration of spatial arm `i` depends on.
+fn depends_on(i: usize) -> String {
+    let a = format!("arms[{i}]");
+    format!(
+        "it depends on object.initial_position, object.initial_rpy, {a}.base_position, \
+         {a}.base_rpy, {a}.q_guess, {a}.grasp.position, {a}.grasp.rpy, {a}.preset, {a}.urdf"
+    )
+}
+
+fn model_error(e: ModelError) -> ScenarioError {
+    match e {
+        ModelError::InvalidParameter {
+            field: f,
+            reason,
+            value,
+        } => {
+            // The model names its tensor `object.inertia`; the file has its two parts.
+            let f = if f == "object.inertia" {
+                "object.inertia_diagonal (with object.inertia_products)".to_string()
+            } else {
+                f
+            };
+            field(f, format!("{reason}, got {value}"))
+        }
+        other => field("(model)", other.to_string()),
+    }
+}
+
+fn build_arm(i: usize, a: &ArmSpec) -> Result<SpatialArm, ScenarioError> {
+    let pre = format!("arms[{i}]");
+    let name = if a.name.is_empty() {
+        format!("arm{}", i + 1)
+    } else {
+        a.name.clone()
+    };
+    let position = required(
+        a.base_position,
+        &format!("{pre}.base_position"),
+        "a spatial arm",
+    )?;
+    finite(&format!("{pre}.base_position"), &position)?;
+    let rpy = a.base_rpy.unwrap_or([0.0; 3]);
+    finite(&format!("{pre}.base_rpy"), &rpy)?;
+    let base = Pose::new(
+        rpy_to_rotation(rpy),
+        Vec3::new(position[0], position[1], position[2]),
+    );
+    let mut arm = match (&a.urdf, a.preset.as_deref()) {
+        (Some(_), Some(p)) => {
+            return Err(field(
+                format!("{pre}.preset"),
+                format!("`{p}` and `urdf` exclude each other: give one"),
+            ))
+        }
+        (Some(path), None) => {
+            let text = std::fs::read_to_string(path).map_err(|e| {
+                field(format!("{pre}.urdf"), format!("cannot read `{path}`: {e}"))
+            })?;
+            let tool = a.tool_frame.as_deref().unwrap_or("tool");
+            etcoop_model::spatial::urdf_import::arm_from_urdf(&text, &name, tool, base)
+                .map_err(|e| field(format!("{pre}.urdf"), format!("`{path}`: {e}")))?
+        }
+        (None, Some("scorbot-er-vplus")) => {
+            if a.tool_frame.as_deref().is_some_and(|t| t != "tool") {
+                return Err(field(
+                    format!("{pre}.tool_frame"),
+                    "the scorbot-er-vplus preset's tool frame is `tool`",
+                ));
+            }
+            scorbot_er_vplus(&name, base)
+        }
+        (None, p) => {
+            return Err(field(
+                format!("{pre}.preset"),
+                format!(
+                    "a spatial scenario needs spatial arms (preset = \"scorbot-er-vplus\" or urdf = \"file.urdf\"), got {}",
+                    p.map(|p| format!("`{p}`")).unwrap_or_else(|| "none".into())
+                ),
+            ))
+        }
+    };
+    if let Some(e) = &a.effort_limits {
+        if e.len() != arm.dof() {
+            return Err(field(
+                format!("{pre}.effort_limits"),
+                format!(
+                    "needs {} values (one per joint), got {}",
+                    arm.dof(),
+                    e.len()
+                ),
+            ));
+        }
+        for (j, v) in e.iter().enumerate() {
+            positive(&format!("{pre}.effort_limits[{j}]"), *v)?;
+            arm.bodies[j].effort_limit = Some(*v);
+        }
+    }
+    Ok(arm)
+}
+
+/// Validate and compile a spatial scenario.
+pub fn compile_spatial(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
+    let o = &spec.object;
+    for (n, p) in [
+        ("inertia", o.inertia.is_some()),
+        ("initial_pose", o.initial_pose.is_some()),
+        ("initial_velocity", o.initial_velocity != [0.0; 3]),
+    ] {
+        absent(p, format!("object.{n}"), "planar-object")?;
+    }
+    for (i, a) in spec.arms.iter().enumerate() {
+        let pre = format!("arms[{i}]");
+        if !a.name.is_empty() {
+            crate::validate::name(&format!("{pre}.name"), &a.name)?;
+        }
+        for (n, p) in [
+            ("base", a.base.is_some()),
+            ("base_angle", a.base_angle != 0.0),
+            ("elbow", a.elbow.is_some()),
+            ("tool_offset", a.tool_offset.is_some()),
+            ("tool_angle", a.tool_angle != 0.0),
+            ("links", !a.links.is_empty()),
+            ("grasp.point", a.grasp.point.is_some()),
+            ("grasp.angle", a.grasp.angle != 0.0),
+        ] {
+            absent(p, format!("{pre}.{n}"), "planar-arm")?;
+        }
+    }
+    if spec.arms.len() > crate::validate::MAX_ARMS {
+        return Err(field(
+            "arms",
+            format!(
+                "{} arms exceed the limit of {}",
+                spec.arms.len(),
+                crate::validate::MAX_ARMS
+            ),
+        ));
+    }
+    let arms = spec
+        .arms
+        .iter()
+        .enumerate()
+        .map(|(i, a)| build_arm(i, a))
+        .collect::<Result<Vec<_>, _>>()?;
+    let mut grasps = Vec::new();
+    for (i, a) in spec.arms.iter().enumerate() {
+        let pre = format!("arms[{i}].grasp");
+        let p = required(
+            a.grasp.position,
+            &format!("{pre}.position"),
+            "a spatial grasp",
+        )?;
+        finite(&format!("{pre}.position"), &p)?;
+        let r = a.grasp.rpy.unwrap_or([0.0; 3]);
+        finite(&format!("{pre}.rpy"), &r)?;
+        grasps.push(SpatialGrasp {
+            offset: Pose::new(rpy_to_rotation(r), Vec3::new(p[0], p[1], p[2])),
+        });
+    }
+    let d = required(
+        o.inertia_diagonal,
+        "object.inertia_diagonal",
+        "a spatial object",
+    )?;
+    finite("object.inertia_diagonal", &d)?;
+    let pr = o.inertia_products.unwrap_or([0.0; 3]);
+    finite("object.inertia_products", &pr)?;
+    let size = o.size.unwrap_or([o.length, 0.0, o.height]);
+    let model = SpatialSystem {
+        arms,
+        object: SpatialObject {
+            mass: o.mass,
+            inertia: Mat3::new(d[0], pr[0], pr[1], pr[0], d[1], pr[2], pr[1], pr[2], d[2]),
+            size,
+        },
+        grasps,
+        gravity: spec.gravity,
+        baumgarte_kp: spec.plant.baumgarte_kp,
+        baumgarte_kd: spec.plant.baumgarte_kd,
+    };
+    model.validate().map_err(model_error)?;
+    let pos = required(
+        o.initial_position,
+        "object.initial_position",
+        "a spatial object",
+    )?;
+    finite("object.initial_position", &pos)?;
+    let rpy = o.initial_rpy.unwrap_or([0.0; 3]);
+    finite("object.initial_rpy", &rpy)?;
+    let twist = o.initial_twist.unwrap_or([0.0; 6]);
+    finite("object.initial_twist", &twist)?;
+    let mut q_guess = Vec::with_capacity(model.n_joints());
+    for (i, (a, arm)) in spec.arms.iter().zip(&model.arms).enumerate() {
+        match &a.q_guess {
+            Some(g) => {
+                if g.len() != arm.dof() {
+                    return Err(field(
+                        format!("arms[{i}].q_guess"),
+                        format!(
+                            "needs {} values (one per joint), got {}",
+                            arm.dof(),
+                            g.len()
+                        ),
+                    ));
+                }
+                finite(&format!("arms[{i}].q_guess"), g)?;
+                q_guess.extend_from_slice(g);
+            }
+            None => q_guess.extend(std::iter::repeat_n(0.0, arm.dof())),
+        }
+    }
+    let start = SpatialStart {
+        pose: Pose::new(rpy_to_rotation(rpy), Vec3::new(pos[0], pos[1], pos[2])),
+        twist,
+        q_guess,
+    };
+    let p = &spec.plant;
+    let limits = DivergenceLimits {
+        max_constraint_error: p.max_constraint_error,
+        max_object_excursion: p.max_object_excursion,
+        max_joint_speed: p.max_joint_speed,
+        min_sigma: p.min_sigma,
+    };
+    for (n, v) in [
+        ("plant.max_constraint_error", limits.max_constraint_error),
+        ("plant.max_object_excursion", limits.max_object_excursion),
+        ("plant.max_joint_speed", limits.max_joint_speed),
+    ] {
+        positive(n, v)?;
+    }
+    non_negative("plant.min_sigma", limits.min_sigma)?;
+    if !matches!(spec.disturbance, Disturbance::None) {
+        return Err(field(
+            "disturbance.kind",
+            "the paper's disturbance is defined for the planar 3R arms; a spatial scenario supports `none`",
+        ));
+    }
+    match &spec.controller {
+        ControllerSpec::None => {}
+        ControllerSpec::GravityCompensation { model_error } => {
+            if !model_error.is_finite() || *model_error <= -1.0 {
+                return Err(field(
+                    "controller.model_error",
+                    format!("must be finite and > -1, got {model_error}"),
+                ));
+            }
+        }
+        _ => {
+            return Err(field(
+                "controller.kind",
+                "drives planar arms only; a spatial scenario supports `none` and `gravity-compensation` (the 3-D laws are issue 9)",
+            ))
+        }
+    }
+    check_trigger(&spec.trigger)?;
+    let n = &spec.sensors.noise;
+    for (name, v) in [
+        ("q", n.q),
+        ("qd", n.qd),
+        ("pose", n.pose),
+        ("twist", n.twist),
+        ("wrench", n.wrench),
+    ] {
+        if !v.is_finite() || v < 0.0 {
+            return Err(field(
+                format!("sensors.noise.{name}"),
+                format!("must be a non-negative finite standard deviation, got {v}"),
+            ));
+        }
+    }
+    spec.network.validate().map_err(|(f, m)| field(f, m))?;
+    check_interference(&spec)?;
+    // Start: reachable within the joint limits, non-singular, an admissible twist, and not
+    // already beyond the joint-speed limit.
+    let mut plant = SpatialPlant::new(
+        model.clone(),
+        Disturbance::None,
+        limits.clone(),
+        start.clone(),
+    );
+    let y = plant.initial_state().map_err(|e| {
+        let arm = match &e {
+            etcoop_sim::SimError::Singular { arm, .. } => Some(*arm),
+            etcoop_sim::SimError::Model(ModelError::Unsupported(m)) => m
+                .strip_prefix("arm ")
+                .and_then(|r| r.split(':').next())
+                .and_then(|n| n.parse::<usize>().ok())
+                .map(|n| n - 1),
+            _ => None,
+        };
+        match arm {
+            Some(i) => field(
+                format!("object.initial_position (arm {})", i + 1),
+                format!("{e}; {}", depends_on(i)),
+            ),
+            None => field("object.initial_twist", e.to_string()),
+        }
+    })?;
+    let nj = model.n_joints();
+    if let Some(v) = y[nj..2 * nj]
+        .iter()
+        .map(|v| v.abs())
+        .find(|v| v.is_nan() || *v > limits.max_joint_speed)
+    {
+        return Err(field(
+            "object.initial_twist",
+            format!(
+                "needs a joint speed of {v:.3e} rad/s at the start, above plant.max_joint_speed = {}",
+                limits.max_joint_speed
+            ),
+        ));
+    }
+    let r = start.pose.rotation;
+    let x0 = [pos[0], pos[2], r[(2, 0)].atan2(r[(0, 0)])];
+    let v0 = [twist[0], twist[2], -twist[4]];
+    let run = RunConfig {
+        scenario: spec.name.clone(),
+        duration: spec.duration,
+        sample_time: spec.sample_time,
+        plant_step: spec.plant_step,
+        x0,
+        v0,
+        reference: spec.reference.clone(),
+        continuous: spec.trigger_evaluation == Evaluation::Continuous,
+        trigger_reference: spec.trigger_reference,
+        sensors: spec.sensors,
+        seed: spec.seed,
+    };
+    let planar = SystemModel {
+        arms: Vec::new(),
+        object: ObjectModel {
+            mass: o.mass,
+            inertia: d[1],
+            length: size[0],
+            height: size[2],
+        },
+        grasps: Vec::new(),
+        gravity: spec.gravity,
+        baumgarte_kp: spec.plant.baumgarte_kp,
+        baumgarte_kd: spec.plant.baumgarte_kd,
+    };
+    let c = Compiled {
+        spec,
+        model: planar,
+        spatial: Some(SpatialScenario { model, start }),
+        run,
+        limits,
+    };
+    check_reference(&c)?;
+    check_trigger_signals(&c)?;
+    Ok(c)
+}
+
+/// The controller's belief of a spatial system: masses, inertias and rotor inertias (links and
+/// object) scaled by `1 + model_error`; geometry exact.
+pub fn belief_spatial(model: &SpatialSystem, model_error: f64) -> SpatialSystem {
+    let s = 1.0 + model_error;
+    let mut b = model.clone();
+    for a in &mut b.arms {
+        for l in &mut a.bodies {
+            l.mass *= s;
+            l.inertia *= s;
+            l.rotor_inertia *= s;
+        }
+    }
+    b.object.mass *= s;
+    b.object.inertia *= s;
+    b
+}
+
+/// Make relative `arms[].urdf` paths relative to `dir` (the scenario file's directory).
+pub fn resolve_urdf_paths(v: &mut toml::Value, dir: &std::path::Path) {
+    let Some(arms) = v.get_mut("arms").and_then(|a| a.as_array_mut()) else {
+        return;
+    };
+    for arm in arms {
+        if let Some(toml::Value::String(p)) = arm.get_mut("urdf") {
+            let path = std::path::Path::new(p.as_str());
+            if path.is_relative() && !dir.as_os_str().is_empty() {
+                *p = dir.join(path).to_string_lossy().into_owned();
+            }
+        }
+    }
+}
