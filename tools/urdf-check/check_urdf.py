@@ -282,6 +282,56 @@ def cmd_compare3d(args):
     return 0
 
 
+def cmd_compare_cli(args):
+    """An `etcoop export-urdf` file against `etcoop dynamics --json` of the same arm."""
+    import xml.etree.ElementTree as ET
+
+    dyn = json.load(open(args.dynamics, encoding="utf-8"))
+    model, data = load(args.urdf, args.g)
+    names = [j.get("name") for j in ET.parse(args.urdf).getroot().iter("joint") if j.get("type") in ("revolute", "continuous")]
+    tool = args.tool
+    M, nle, G, C, p, R, J, jd = evaluate3d(model, data, names, dyn["q"], dyn["qd"], tool)
+    pose = np.asarray(dyn["tool_pose"])
+    d = {
+        "M": np.abs(M - np.asarray(dyn["M"])).max(),
+        "C": np.abs(C - np.asarray(dyn["C"])).max(),
+        "G": np.abs(G - np.asarray(dyn["G"])).max(),
+        "Cv": np.abs((nle - G) - np.asarray(dyn["C"]) @ np.asarray(dyn["qd"])).max(),
+        "J": np.abs(J - np.asarray(dyn["J"])).max(),
+        "Jdot_qd": np.abs(jd - np.asarray(dyn["Jdot_qd"])).max(),
+        "pos": np.abs(p - pose[:3]).max(),
+        "rot": np.abs(R - np.asarray(dyn["tool_rotation"])).max(),
+    }
+    if args.mujoco:
+        import mujoco
+
+        m = mujoco.MjModel.from_xml_string(open(args.urdf, encoding="utf-8").read())
+        m.opt.gravity[:] = [0.0, 0.0, -args.g]
+        dof = np.asarray([m.joint(nm).dofadr[0] for nm in names])
+        qadr = np.asarray([m.joint(nm).qposadr[0] for nm in names])
+        arm = np.asarray([float(v) for _, v in sorted(((names.index(k), v) for k, v in ARMATURE_RE.findall(open(args.urdf).read())))])
+        m.dof_armature[dof] = arm
+        dd = mujoco.MjData(m)
+        dd.qpos[qadr] = dyn["q"]
+        dd.qvel[dof] = dyn["qd"]
+        mujoco.mj_forward(m, dd)
+        Mm = np.zeros((m.nv, m.nv))
+        try:
+            mujoco.mj_fullM(m, dd, Mm)
+        except TypeError:
+            mujoco.mj_fullM(m, Mm, dd.qM)
+        bias = np.asarray(dyn["C"]) @ np.asarray(dyn["qd"]) + np.asarray(dyn["G"])
+        d["mj_M"] = np.abs(Mm[np.ix_(dof, dof)] - np.asarray(dyn["M"])).max()
+        d["mj_bias"] = np.abs(dd.qfrc_bias[dof] - bias).max()
+    print(", ".join(f"|d{k}|={float(v):.2e}" for k, v in d.items()))
+    bad = {k: float(v) for k, v in d.items() if not v <= args.tol}
+    if bad:
+        print(f"FAIL: above tol {args.tol:g}: {bad}")
+        return 1
+    print(f"OK: all differences <= {args.tol:g}")
+    return 0
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = p.add_subparsers(dest="cmd", required=True)
@@ -298,7 +348,16 @@ def main():
     p3.add_argument("manifest")
     p3.add_argument("--tol", type=float, default=1e-8)
     p3.add_argument("--mujoco", action="store_true", help="also load the URDFs in MuJoCo and compare")
+    pl = sub.add_parser("compare-cli", help="an `etcoop export-urdf` file against `etcoop dynamics --json` of the same arm")
+    pl.add_argument("urdf")
+    pl.add_argument("dynamics")
+    pl.add_argument("--g", type=float, default=9.8)
+    pl.add_argument("--tool", default="tool")
+    pl.add_argument("--tol", type=float, default=1e-8)
+    pl.add_argument("--mujoco", action="store_true")
     args = p.parse_args()
+    if args.cmd == "compare-cli":
+        return cmd_compare_cli(args)
     if args.cmd == "compare-3d":
         return cmd_compare3d(args)
     if args.cmd == "print":
