@@ -11,6 +11,7 @@
 //! | [`bar_chart`] | grouped bars: categories on x (controllers), one bar per group member (`e_px`, `e_pz`, `e_phi`), optional log scale |
 //! | [`histogram`] | equal-width bins over one or several overlaid data sets (inter-event times) |
 //! | [`event_raster`] | one row per label, a tick at each instant (triggering instants of several controllers) |
+//! | [`schedule_plot`] | TrueTime-style schedule: one row per task or link, a trace at three heights (idle / waiting / running) over a time window |
 //! | [`band_plot`] | mean line with a shaded band (mean ± std, min–max over seeds) vs a swept parameter, several [`BandCurve`]s |
 //! | [`markdown_table`] | a pipe table from already formatted cells |
 //! | [`fmt_num`] | compact number formatting with `sig` significant digits, scientific when very small/large |
@@ -64,6 +65,7 @@ mod frame;
 mod histogram;
 mod legend;
 mod palette;
+mod schedule_plot;
 mod table;
 
 pub use band_plot::{band_plot, BandCurve};
@@ -73,4 +75,5 @@ pub use event_raster::event_raster;
 pub use figure::{figure, Panel, Series, Style};
 pub use histogram::histogram;
 pub use palette::PALETTE;
+pub use schedule_plot::{schedule_plot, Level, ScheduleRow};
 pub use table::{fmt_num, markdown_table};

@@ -357,3 +357,50 @@ fn unwritable_path_is_an_io_error_naming_it() {
     assert!(matches!(err, ReportError::Io { .. }), "{err:?}");
     assert!(err.to_string().contains(&p.display().to_string()));
 }
+
+#[test]
+fn schedule_plot_rows_and_awkward() {
+    use etcoop_report::{schedule_plot, Level, ScheduleRow};
+    let dir = scratch("schedule");
+    let busy: Vec<(f64, f64, Level)> = (0..5)
+        .flat_map(|k| {
+            let t = k as f64 * 0.01;
+            [
+                (t, t + 0.002, Level::Mid),
+                (t + 0.002, t + 0.003, Level::High),
+            ]
+        })
+        .collect();
+    let rows = vec![
+        ScheduleRow {
+            label: "controller/controller".into(),
+            intervals: busy,
+        },
+        ScheduleRow {
+            label: "sensor/sensor".into(),
+            intervals: vec![
+                (0.0, 0.0, Level::High),
+                (f64::NAN, 1.0, Level::High),
+                (0.02, 0.01, Level::Mid),
+            ],
+        },
+        ScheduleRow {
+            label: "idle".into(),
+            intervals: vec![],
+        },
+    ];
+    let (p1, p2) = (dir.join("1.png"), dir.join("2.png"));
+    schedule_plot(&p1, "schedule", &rows, (0.0, 0.05), (1200, 800)).unwrap();
+    schedule_plot(&p2, "schedule", &rows, (0.0, 0.05), (1200, 800)).unwrap();
+    assert_eq!(png_size(&p1), (1200, 800));
+    same_bytes(&p1, &p2);
+    let p = dir.join("empty.png");
+    schedule_plot(&p, "none", &[], (0.0, 1.0), (800, 600)).unwrap();
+    png_size(&p);
+    let p = dir.join("bad.png");
+    expect_invalid(schedule_plot(&p, "", &rows, (1.0, 1.0), (800, 600)), &p);
+    expect_invalid(
+        schedule_plot(&p, "", &rows, (0.0, f64::NAN), (800, 600)),
+        &p,
+    );
+}

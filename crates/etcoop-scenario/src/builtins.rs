@@ -70,6 +70,11 @@ pub const BUILTINS: &[(&str, &str, &str)] = &[
         "the paper's 3-D system (two 5-DOF SCORBOT-ER VPlus arms, 5 kg bar) under gravity compensation until the 3-D laws",
         include_str!("../../../scenarios/paper-3d.toml"),
     ),
+    (
+        "paper-truetime",
+        "paper-wlan with TrueTime kernel nodes: periodic sensor, event-driven controller and actuator (CPUs, execution times)",
+        include_str!("../../../scenarios/paper-truetime.toml"),
+    ),
 ];
 
 /// Names of the built-ins.

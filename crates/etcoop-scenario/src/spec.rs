@@ -62,6 +62,9 @@ pub struct ScenarioSpec {
     /// The controller→actuator channel (default: ideal).
     #[serde(default)]
     pub network: crate::network::NetworkSpec,
+    /// TrueTime-class node kernels (default: none, the sampled loop).
+    #[serde(default)]
+    pub kernels: Option<crate::kernels::KernelsSpec>,
 }
 
 fn default_trigger() -> TriggerSpec {

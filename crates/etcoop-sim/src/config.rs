@@ -2,6 +2,7 @@
 //! and the reference of the trigger's measurement error ([`TriggerReference`]). The loop
 //! ([`crate::simulation`]) and the summary ([`crate::summary`]) both read it; it depends on
 //! neither.
+use crate::kernels::KernelConfig;
 use crate::reference::Trajectory;
 use crate::sensors::SensorConfig;
 
@@ -28,8 +29,11 @@ pub struct RunConfig {
     pub trigger_reference: TriggerReference,
     /// Sensor noise and the sensor→controller link.
     pub sensors: SensorConfig,
-    /// Seed of the sensor-noise stream.
+    /// Seed of the sensor-noise stream (and of the kernels' execution-time streams).
     pub seed: u64,
+    /// TrueTime-class node kernels; `None`: the sampled loop (every block computes in zero time
+    /// at the sample instants).
+    pub kernels: Option<KernelConfig>,
 }
 
 /// The `τ̄` of the event-triggering error `e_m = τ_a − τ̄`.

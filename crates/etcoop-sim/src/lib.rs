@@ -3,7 +3,7 @@
 //! The sampled-data closed loop around the closed-chain plant of `etcoop-model`:
 //! [`plant`] (state, derivative, divergence checks), [`integrator`] (fixed-step RK4 that stops
 //! exactly at event instants), [`disturbance`], [`controllers`] (one per file behind the
-//! [`controllers::Controller`] trait), [`triggers`], [`sensors`], [`simulation`] (the steppable
+//! [`controllers::Controller`] trait), [`triggers`], [`sensors`], [`kernels`] (TrueTime-class node CPUs and schedulers), [`simulation`] (the steppable
 //! loop and its documented step sequence: plant side, controller side, link), [`config`] (what a
 //! run is), [`trace`] (what a run produces), [`metrics`] and [`summary`].
 #![warn(missing_docs)]
@@ -14,6 +14,7 @@ pub mod controllers;
 pub mod disturbance;
 pub mod error;
 pub mod integrator;
+pub mod kernels;
 pub mod metrics;
 pub mod plant;
 pub mod plant_kind;

@@ -75,6 +75,10 @@ pub struct SensorSnapshot {
     pub f: Vec<f64>,
     /// The 3-D object state (spatial plants only).
     pub spatial: Option<SpatialMeasurement>,
+    /// The torque the actuator held at the sampling time (Σn; exact, no noise). It rides with
+    /// the frame for the trigger's `e_m = τ_a − τ̄` (trigger_reference = "applied") and is not
+    /// counted in [`SensorSnapshot::payload_bits`].
+    pub tau: Vec<f64>,
 }
 
 impl SensorSnapshot {
@@ -88,6 +92,7 @@ impl SensorSnapshot {
             xod: [0.0; 3],
             f: vec![0.0; k3],
             spatial: None,
+            tau: vec![0.0; nj],
         }
     }
 
@@ -100,6 +105,7 @@ impl SensorSnapshot {
         self.xod = o.xod;
         self.f.copy_from_slice(&o.f);
         self.spatial = o.spatial;
+        self.tau.copy_from_slice(&o.tau);
     }
 
     /// The snapshot as the controller's input at time `t`.
@@ -169,6 +175,11 @@ impl SensorSampler {
         for (o, v) in self.now.f.iter_mut().zip(f) {
             *o = noisy(*v, n.wrench);
         }
+    }
+
+    /// Record the torque the actuator holds with the last sample (exact, no noise).
+    pub fn set_held(&mut self, held: &[f64]) {
+        self.now.tau.copy_from_slice(held);
     }
 
     /// The last sample.
@@ -264,12 +275,19 @@ impl SensorInbox {
         }
     }
 
-    /// Send `now` to the controller node over `channel` at `t` (frame from [`ACTUATOR_NODE`] to
-    /// [`CONTROLLER_NODE`]).
-    pub fn transmit(&mut self, channel: &mut dyn Channel, t: f64, now: &SensorSnapshot) {
+    /// Keep `now` as the payload of the next sensor frame; returns its sequence number (1, 2, …).
+    pub fn store(&mut self, now: &SensorSnapshot) -> u64 {
         self.seq += 1;
         let slot = (self.seq as usize) % POOL;
         self.pool[slot].copy_from(now);
+        self.sent += 1;
+        self.seq
+    }
+
+    /// Send `now` to the controller node over `channel` at `t` (frame from [`ACTUATOR_NODE`] to
+    /// [`CONTROLLER_NODE`]).
+    pub fn transmit(&mut self, channel: &mut dyn Channel, t: f64, now: &SensorSnapshot) {
+        self.store(now);
         channel.send(
             t,
             Frame {
@@ -280,13 +298,16 @@ impl SensorInbox {
                 payload_bits: now.payload_bits(),
             },
         );
-        self.sent += 1;
     }
 
     /// A sensor frame arrived at the controller: keep it if it is newer than the held one.
     /// Returns whether it was used.
     pub fn deliver(&mut self, d: &Delivery) -> bool {
-        let s = d.frame.seq;
+        self.deliver_seq(d.frame.seq)
+    }
+
+    /// Sensor frame `s` arrived (see [`SensorInbox::deliver`]).
+    pub fn deliver_seq(&mut self, s: u64) -> bool {
         if self.latest_seq.is_none_or(|h| s > h) && self.seq - s < POOL as u64 {
             let slot = (s as usize) % POOL;
             let (pool, latest) = (&self.pool, &mut self.latest);
@@ -302,5 +323,11 @@ impl SensorInbox {
     /// The newest delivered snapshot (the initial one before any delivery).
     pub fn latest(&self) -> &SensorSnapshot {
         &self.latest
+    }
+
+    /// The payload of sensor frame `seq`, unless it is older than the pool's capacity.
+    pub fn get(&self, seq: u64) -> Option<&SensorSnapshot> {
+        (seq >= 1 && seq <= self.seq && self.seq - seq < POOL as u64)
+            .then(|| &self.pool[(seq as usize) % POOL])
     }
 }

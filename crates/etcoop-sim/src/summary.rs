@@ -37,6 +37,10 @@ pub struct Summary {
     pub metrics: Option<crate::metrics::Metrics>,
     /// Channel statistics.
     pub network: Option<serde_json::Value>,
+    /// Node kernels: per node and task, jobs, response times, deadline misses, CPU use (runs
+    /// with `[kernels]` only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub kernels: Option<crate::kernels::KernelSummary>,
 }
 
 /// Communication counters in the summary.
@@ -107,6 +111,7 @@ impl Summary {
             communication: None,
             metrics: None,
             network: None,
+            kernels: None,
         }
     }
 }

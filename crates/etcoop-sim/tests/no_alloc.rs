@@ -36,10 +36,10 @@ enum Drive {
     Step,
 }
 
-fn allocations(duration: &str, extra: &[&str], drive: Drive) -> u64 {
+fn allocations(scenario: &str, duration: &str, extra: &[&str], drive: Drive) -> u64 {
     let mut sets = vec![format!("duration={duration}")];
     sets.extend(extra.iter().map(|s| s.to_string()));
-    let c = etcoop_scenario::load("paper", &sets).unwrap();
+    let c = etcoop_scenario::load(scenario, &sets).unwrap();
     let mut sim = c.simulation().unwrap();
     let mut acc = 0.0;
     let before = ALLOCS.load(Ordering::Relaxed);
@@ -66,25 +66,42 @@ fn allocations(duration: &str, extra: &[&str], drive: Drive) -> u64 {
 
 #[test]
 fn the_closed_loop_does_not_allocate_per_step() {
-    for extra in [
-        &[][..],
-        &[
-            "trigger={kind=\"tt\"}",
-            "network={kind=\"bernoulli\",loss_prob=0.1}",
-        ][..],
-        &[
-            "controller={kind=\"et-smc\"}",
-            "trigger={kind=\"state-error\",rho=0.1,beta=0.5,lipschitz=0.5}",
-        ][..],
-        &[
-            "controller={kind=\"et-ac\"}",
-            "trigger={kind=\"switching\",delta=0.1,m1=0.5,m2=2.0,level=20.0}",
-        ][..],
+    for (scenario, extra) in [
+        ("paper", &[][..]),
+        (
+            "paper",
+            &[
+                "trigger={kind=\"tt\"}",
+                "network={kind=\"bernoulli\",loss_prob=0.1}",
+            ][..],
+        ),
+        (
+            "paper",
+            &[
+                "controller={kind=\"et-smc\"}",
+                "trigger={kind=\"state-error\",rho=0.1,beta=0.5,lipschitz=0.5}",
+            ][..],
+        ),
+        (
+            "paper",
+            &[
+                "controller={kind=\"et-ac\"}",
+                "trigger={kind=\"switching\",delta=0.1,m1=0.5,m2=2.0,level=20.0}",
+            ][..],
+        ),
+        // Kernels (WLAN, a preempting load task): the schedule log and the frame log grow
+        // by amortised doubling like the channel's delay log.
+        (
+            "paper-truetime",
+            &[
+                "kernels.controller.load=[{name=\"load\",period=0.005,offset=0.0005,priority=1,exec={kind=\"constant\",value=0.002}}]",
+            ][..],
+        ),
     ] {
         for drive in [Drive::Run, Drive::Step] {
-            let short = allocations("1.0", extra, drive);
-            let long = allocations("2.0", extra, drive);
-            println!("{extra:?} {drive:?}: {short} allocations for 1 s, {long} for 2 s");
+            let short = allocations(scenario, "1.0", extra, drive);
+            let long = allocations(scenario, "2.0", extra, drive);
+            println!("{scenario} {extra:?} {drive:?}: {short} allocations for 1 s, {long} for 2 s");
             // 100 more samples, 1000 more RK4 steps: at most a few amortised reallocations.
             assert!(
                 long <= short + 4,

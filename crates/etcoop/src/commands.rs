@@ -27,14 +27,25 @@ pub fn run(
         res.summary.wall_time_s = Some(wall);
     }
     // Outputs: each file renamed into place when complete; summary.json last (it marks a
-    // complete set); a trace.png of an earlier run is removed when this one draws none.
+    // complete set); a trace.png (schedule.csv/.png) of an earlier run is removed when this
+    // one draws none.
     out::create_dir(out)?;
     out::write_with(&out.join("trace.csv"), |w| res.trace.write_csv(w))?;
+    match &res.schedule {
+        Some(log) => out::write_with(&out.join("schedule.csv"), |w| log.write_csv(w))?,
+        None => out::remove_stale(out, &["schedule.csv"])?,
+    }
     if plot {
         let title = &c.spec.name;
         out::atomic(&out.join("trace.png"), |p| plot_trace(&res.trace, title, p))?;
+        match &res.schedule {
+            Some(log) => out::atomic(&out.join("schedule.png"), |p| {
+                crate::plots::plot_schedule(log, title, c.run.sample_time, c.run.duration, p)
+            })?,
+            None => out::remove_stale(out, &["schedule.png"])?,
+        }
     } else {
-        out::remove_stale(out, &["trace.png"])?;
+        out::remove_stale(out, &["trace.png", "schedule.png"])?;
     }
     out::write(&out.join("summary.json"), res.summary.to_json())?;
     let s = &res.summary;

@@ -142,3 +142,63 @@ pub fn plot_trace(trace: &Trace, title: &str, path: &Path) -> Result<()> {
         .with_context(|| format!("drawing {}", path.display()))?;
     Ok(())
 }
+
+/// Samples shown in `schedule.png` (from t = 0).
+pub const SCHEDULE_SAMPLES: f64 = 5.0;
+
+/// `schedule.png`: the kernels' schedule as TrueTime draws it, one row per task
+/// (`node/task`: high = running, middle = preempted or waiting, low = idle) and one per link
+/// (`net:sensor`, `net:control`: high = a frame in transit, a middle spike = a frame never
+/// delivered), over the first [`SCHEDULE_SAMPLES`] sample periods.
+pub fn plot_schedule(
+    log: &etcoop_sim::kernels::ScheduleLog,
+    title: &str,
+    sample_time: f64,
+    duration: f64,
+    path: &Path,
+) -> Result<()> {
+    use etcoop_report::{schedule_plot, Level, ScheduleRow};
+    use etcoop_sim::kernels::{NetLink, TaskState};
+    let mut rows = Vec::new();
+    for (n, (node, tasks)) in log.nodes.iter().enumerate() {
+        for (k, task) in tasks.iter().enumerate() {
+            rows.push(ScheduleRow {
+                label: format!("{node}/{task}"),
+                intervals: log
+                    .task_intervals(n, k)
+                    .map(|i| {
+                        let level = if i.state == TaskState::Running {
+                            Level::High
+                        } else {
+                            Level::Mid
+                        };
+                        (i.start, i.end, level)
+                    })
+                    .collect(),
+            });
+        }
+    }
+    for link in [NetLink::Sensor, NetLink::Control] {
+        rows.push(ScheduleRow {
+            label: link.name().to_string(),
+            intervals: log.frames[link as usize]
+                .iter()
+                .map(|f| match f.delivered {
+                    Some(d) => (f.sent, d, Level::High),
+                    None => (f.sent, f.sent, Level::Mid),
+                })
+                .collect(),
+        });
+    }
+    let window = (0.0, (SCHEDULE_SAMPLES * sample_time).min(duration));
+    let title =
+        format!("{title}: schedule (high running / in transit, middle preempted, low idle)");
+    schedule_plot(
+        path,
+        &title,
+        &rows,
+        window,
+        (1400, 120 + 70 * rows.len() as u32),
+    )
+    .with_context(|| format!("drawing {}", path.display()))
+}

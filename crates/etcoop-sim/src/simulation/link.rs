@@ -44,8 +44,12 @@ impl CommandPool {
 /// Where a delivery goes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Route {
-    /// A sensor frame for the controller (already taken into the inbox).
-    Sensor,
+    /// A sensor frame for the controller, already taken into the inbox; `fresh`: newer than
+    /// every one delivered before (it is now the newest snapshot).
+    Sensor {
+        /// Newer than the held snapshot.
+        fresh: bool,
+    },
     /// A control frame for the actuator: offer it with [`Link::payload`].
     Command,
 }
@@ -99,6 +103,34 @@ impl Link {
         }
     }
 
+    /// Send a sensor frame carrying `now` at `t`: over the channel with a networked sensor
+    /// link, else only keep its payload (a dedicated link carries it). Returns its sequence
+    /// number.
+    pub fn send_sensors(&mut self, t: f64, now: &SensorSnapshot) -> u64 {
+        if self.networked_sensors {
+            self.inbox.transmit(self.channel.as_mut(), t, now);
+            self.inbox.sent
+        } else {
+            self.inbox.store(now)
+        }
+    }
+
+    /// Sensor frame `seq` arrived at the controller by a dedicated link: whether it is newer
+    /// than the held one (then it is the newest snapshot).
+    pub fn deliver_sensors(&mut self, seq: u64) -> bool {
+        self.inbox.deliver_seq(seq)
+    }
+
+    /// The controller knows `first` before any sensor frame arrives.
+    pub fn start_sensors(&mut self, first: &SensorSnapshot) {
+        self.inbox.start(first);
+    }
+
+    /// Whether sensor frames share the channel with the control frames.
+    pub fn networked_sensors(&self) -> bool {
+        self.networked_sensors
+    }
+
     /// Advance the channel to at most `t_limit`; the next delivery, if any is due by then.
     pub fn next_delivery(&mut self, t_limit: f64) -> Option<Delivery> {
         self.channel.advance_until(t_limit)
@@ -108,8 +140,9 @@ impl Link {
     /// actuator.
     pub fn route(&mut self, d: &Delivery) -> Route {
         if d.frame.dst == Some(CONTROLLER_NODE) {
-            self.inbox.deliver(d);
-            Route::Sensor
+            Route::Sensor {
+                fresh: self.inbox.deliver(d),
+            }
         } else {
             Route::Command
         }

@@ -51,6 +51,7 @@
 //! reason, and no NaN is ever written.
 mod actuator;
 mod controller_side;
+mod kernel_step;
 mod link;
 mod plant_side;
 pub(crate) mod record;
@@ -66,6 +67,7 @@ pub use record::trace_columns;
 use crate::config::RunConfig;
 use crate::controllers::{Controller, Reference};
 use crate::error::SimError;
+use crate::kernels::{Kernels, ScheduleLog};
 use crate::plant_kind::PlantKind;
 use crate::summary::{Communication, Summary};
 use crate::trace::Trace;
@@ -79,6 +81,8 @@ pub struct RunOutput {
     pub trace: Trace,
     /// Run summary (metrics added by the caller).
     pub summary: Summary,
+    /// The kernels' schedule and the frames on the links (runs with kernels only).
+    pub schedule: Option<ScheduleLog>,
 }
 
 /// The blocks wired into one loop (owned).
@@ -137,6 +141,7 @@ pub struct Simulation<C: ControllerPort = ControllerSide> {
     k: usize,
     status: Status,
     error: Option<SimError>,
+    kernels: Option<Box<kernel_step::KernelLoop>>,
 }
 
 impl Simulation<ControllerSide> {
@@ -199,6 +204,20 @@ impl<C: ControllerPort> Simulation<C> {
         let plant = PlantSide::new(plant, &cfg, ctrl.signals().is_some())?;
         let link = Link::new(channel, nj, k3, cfg.sensors.link);
         let (period, record_every, n_steps) = cfg.schedule();
+        let kernels = match &cfg.kernels {
+            Some(_) if cfg.continuous => {
+                return Err(SimError::Config(
+                    "continuous evaluation has no meaning with kernels (the controller runs when its task runs)".into(),
+                ))
+            }
+            Some(kc) => Some(Box::new(kernel_step::KernelLoop::new(
+                kc,
+                cfg.seed,
+                n_steps as f64 * period,
+                cfg.rows(),
+            ))),
+            None => None,
+        };
         let mut sim = Simulation {
             cfg,
             plant,
@@ -210,9 +229,15 @@ impl<C: ControllerPort> Simulation<C> {
             k: 0,
             status: Status::Running,
             error: None,
+            kernels,
         };
         if let Err(e) = sim.plant.prepare() {
             sim.stop(e);
+        }
+        if sim.kernels.is_some() {
+            // The controller knows the initial state before the first sensor frame arrives.
+            let first = sim.plant.exact_snapshot();
+            sim.link.start_sensors(&first);
         }
         Ok(sim)
     }
@@ -228,7 +253,12 @@ impl<C: ControllerPort> Simulation<C> {
         if self.status != Status::Running {
             return self.status;
         }
-        match self.sampled_step() {
+        let r = if self.kernels.is_some() {
+            self.kernel_step()
+        } else {
+            self.sampled_step()
+        };
+        match r {
             Ok(true) => self.status = Status::Finished,
             Ok(false) => self.k += 1,
             Err(e) => self.stop(e),
@@ -418,6 +448,17 @@ impl<C: ControllerPort> Simulation<C> {
         self.plant.trace()
     }
 
+    /// The node kernels (runs with kernels only).
+    pub fn kernels(&self) -> Option<&Kernels> {
+        self.kernels.as_ref().map(|k| &k.kernels)
+    }
+
+    /// The schedule log so far: task intervals and frames on both links (runs with kernels
+    /// only; copies the log).
+    pub fn schedule_log(&self) -> Option<ScheduleLog> {
+        self.kernels.as_ref().map(|k| k.log())
+    }
+
     /// Communication counters so far.
     pub fn comm(&self) -> CommStats {
         let c = self.ctrl.counters();
@@ -479,6 +520,10 @@ impl<C: ControllerPort> Simulation<C> {
             );
         }
         s.network = Some(net);
+        s.kernels = self
+            .kernels
+            .as_ref()
+            .map(|k| k.kernels.summary(self.n_steps as f64 * self.period));
         s
     }
 
@@ -488,6 +533,7 @@ impl<C: ControllerPort> Simulation<C> {
         let comm = self.comm();
         (
             RunOutput {
+                schedule: self.schedule_log(),
                 trace: self.plant.into_trace(),
                 summary,
             },

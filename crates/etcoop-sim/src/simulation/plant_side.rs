@@ -89,7 +89,22 @@ impl PlantSide {
     pub fn sample(&mut self) -> &SensorSnapshot {
         debug_assert!(self.evaluated);
         self.plant.sample(&mut self.sampler, self.t, &self.y);
+        self.sampler.set_held(self.actuator.tau());
         self.sampler.snapshot()
+    }
+
+    /// The exact state now, without noise (what the controller knows of the initial state).
+    /// Call [`PlantSide::prepare`] first. Allocates.
+    pub fn exact_snapshot(&self) -> SensorSnapshot {
+        let mut exact = SensorSampler::new(
+            Default::default(),
+            0,
+            self.plant.nj(),
+            self.plant.wrench_len(),
+        );
+        self.plant.sample(&mut exact, self.t, &self.y);
+        exact.set_held(self.actuator.tau());
+        exact.snapshot().clone()
     }
 
     /// The last sensor sample.
