@@ -4,7 +4,9 @@
 //!
 //! The free chain passes near-singular arm configurations after ≈ 1 s; the singularity guard is
 //! lowered (`plant.min_sigma = 1e-9`) so that the run covers the whole 6.28 s instead of stopping
-//! there (asserted below). Results: docs/benchmarks.md.
+//! there (asserted below). Also the proposed law on `paper`, and the kernel layer:
+//! `paper-wlan` against `paper-truetime` (with its execution times, and with zero execution
+//! times, which gives the same trace as `paper-wlan`). Results: docs/benchmarks.md.
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 
 fn bench(c: &mut Criterion) {
@@ -49,6 +51,30 @@ fn bench(c: &mut Criterion) {
             black_box(out.trace.nrows())
         })
     });
+    // The kernel layer (issue 10): `paper-truetime` (TrueTime kernel nodes, 802.11b WLAN) against
+    // `paper-wlan` (the sampled loop over the same WLAN), and `paper-truetime` with zero
+    // execution times (the same trace as `paper-wlan`: pure kernel overhead).
+    let wlan = etcoop_scenario::load("paper-wlan", &[]).expect("paper-wlan");
+    let tt = etcoop_scenario::load("paper-truetime", &[]).expect("paper-truetime");
+    let zero: Vec<String> = ["sensor", "controller", "actuator"]
+        .iter()
+        .map(|n| format!("kernels.{n}.exec.value=0"))
+        .collect();
+    let tt0 = etcoop_scenario::load("paper-truetime", &zero).expect("paper-truetime");
+    for (name, c) in [
+        ("paper-wlan, 6.28 s", &wlan),
+        ("paper-truetime, 6.28 s", &tt),
+        ("paper-truetime, zero execution times, 6.28 s", &tt0),
+    ] {
+        let (out, _) = c.run().expect("run starts");
+        assert!(!out.summary.diverged, "{name} diverged");
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                let (out, _) = black_box(c).run().unwrap();
+                black_box(out.trace.nrows())
+            })
+        });
+    }
     g.finish();
 }
 

@@ -182,7 +182,7 @@ fn fixed_priority_response_times_and_preemption() {
     );
     assert_eq!(k.node(NodeId::Controller).busy(), 10.0);
     let sum = k.summary(12.0);
-    assert_eq!(sum.nodes[1].utilisation, 10.0 / 12.0);
+    assert_eq!(sum.controller.utilisation, 10.0 / 12.0);
 }
 
 /// A = (C 2, T 5), B = (C 4, T 7), deadlines = periods, U = 0.971, B given the higher fixed

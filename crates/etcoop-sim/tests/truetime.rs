@@ -59,9 +59,9 @@ fn paper_truetime_with_zero_execution_times_is_paper_wlan() {
     );
     // The kernels ran: 628 sensor jobs (none at T), one controller job per sensor frame.
     let k = b.summary.kernels.expect("kernel summary");
-    assert_eq!(k.nodes[0].tasks[0].stats.completed, 628);
-    assert_eq!(k.nodes[1].tasks[0].stats.completed, 628);
-    assert_eq!(k.nodes[2].tasks[0].stats.completed, cb.applied + cb.stale);
+    assert_eq!(k.sensor.tasks["sensor"].stats.completed, 628);
+    assert_eq!(k.controller.tasks["controller"].stats.completed, 628);
+    assert_eq!(k.actuator.tasks["actuator"].stats.completed, cb.applied + cb.stale);
     // `every-event` breaks change nothing here: every event touches the plant or is a row.
     let mut with = ZERO.to_vec();
     with.push("kernels.plant_breaks=\"every-event\"");
@@ -132,7 +132,7 @@ fn release_chain_through_the_loop_has_the_hand_computed_timing() {
         assert_eq!(held[k], k as f64, "row {k}");
     }
     let kern = out.summary.kernels.unwrap();
-    let ctl = &kern.nodes[1].tasks[0].stats;
+    let ctl = &kern.controller.tasks["controller"].stats;
     assert!((ctl.response_max_s - 1e-3).abs() < tol && ctl.deadline_misses == 0);
     // The controller computed on the sample taken at t_k (measurement time = sampling time).
     assert_eq!(out.summary.communication.unwrap().transmissions, 50);
@@ -157,7 +157,7 @@ fn a_higher_priority_load_task_preempts_the_controller() {
             ],
         );
         let kern = out.summary.kernels.unwrap();
-        let ctl = &kern.nodes[1].tasks[0].stats;
+        let ctl = &kern.controller.tasks["controller"].stats;
         assert_eq!(ctl.completed, 30, "{sched}");
         assert!(
             (ctl.response_max_s - 3e-3).abs() < 1e-12,
@@ -168,10 +168,10 @@ fn a_higher_priority_load_task_preempts_the_controller() {
             "{sched}: {ctl:?}"
         );
         assert_eq!(ctl.preempted_jobs, 30, "{sched}");
-        let load = &kern.nodes[1].tasks[1].stats;
+        let load = &kern.controller.tasks["load"].stats;
         assert!((load.response_max_s - 2e-3).abs() < 1e-12);
         // Utilisation of the controller node: 30 × 1 ms + 60 × 2 ms over 0.3 s.
-        assert!((kern.nodes[1].utilisation - 0.15 / 0.3).abs() < 1e-9);
+        assert!((kern.controller.utilisation - 0.15 / 0.3).abs() < 1e-9);
         let log = out.schedule.unwrap();
         let pre: Vec<(f64, f64)> = log
             .task_intervals(NodeId::Controller as usize, 0)
@@ -200,6 +200,6 @@ fn kernel_runs_are_deterministic_and_seeded() {
     other.push("seed=2");
     let c = run("paper-truetime", &other);
     assert!(bits(&a.trace) != bits(&c.trace));
-    let s = &a.summary.kernels.unwrap().nodes[1].tasks[0].stats;
+    let s = &a.summary.kernels.unwrap().controller.tasks["controller"].stats;
     assert!(s.response_min_s < s.response_max_s && s.response_max_s < 4e-3 + 1e-12);
 }

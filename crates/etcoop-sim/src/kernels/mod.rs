@@ -213,62 +213,68 @@ impl Kernels {
 
     /// Counters per node and task, utilisation over `duration`.
     pub fn summary(&self, duration: f64) -> KernelSummary {
-        KernelSummary {
-            nodes: self
-                .nodes
-                .iter()
-                .map(|n| NodeSummary {
-                    name: n.id.name().to_string(),
-                    scheduler: n.policy.name().to_string(),
-                    utilisation: if duration > 0.0 {
-                        n.busy() / duration
-                    } else {
-                        0.0
-                    },
-                    tasks: n
-                        .tasks
-                        .iter()
-                        .map(|t| TaskSummary {
-                            name: t.cfg.name.clone(),
-                            activation: match t.cfg.activation {
-                                Activation::Periodic { .. } => "periodic".into(),
-                                Activation::Event => "event".into(),
+        let node = |id: NodeId| {
+            let n = &self.nodes[id as usize];
+            NodeSummary {
+                scheduler: n.policy.name().to_string(),
+                utilisation: if duration > 0.0 {
+                    n.busy() / duration
+                } else {
+                    0.0
+                },
+                tasks: n
+                    .tasks
+                    .iter()
+                    .map(|t| {
+                        (
+                            t.cfg.name.clone(),
+                            TaskSummary {
+                                activation: match t.cfg.activation {
+                                    Activation::Periodic { .. } => "periodic".into(),
+                                    Activation::Event => "event".into(),
+                                },
+                                priority: t.cfg.priority,
+                                stats: t.stats().clone(),
                             },
-                            priority: t.cfg.priority,
-                            stats: t.stats().clone(),
-                        })
-                        .collect(),
-                })
-                .collect(),
+                        )
+                    })
+                    .collect(),
+            }
+        };
+        KernelSummary {
+            sensor: node(NodeId::Sensor),
+            controller: node(NodeId::Controller),
+            actuator: node(NodeId::Actuator),
         }
     }
 }
 
-/// `summary.kernels`.
+/// `summary.kernels`: per node, keyed by name (so `etcoop sweep` flattens it to columns such
+/// as `kernels.controller.tasks.controller.response_max_s`).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct KernelSummary {
-    /// Sensor, controller, actuator.
-    pub nodes: Vec<NodeSummary>,
+    /// The sensor node.
+    pub sensor: NodeSummary,
+    /// The controller node.
+    pub controller: NodeSummary,
+    /// The actuator node.
+    pub actuator: NodeSummary,
 }
 
 /// One node in `summary.kernels`.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct NodeSummary {
-    /// Node name.
-    pub name: String,
     /// `fp` or `edf`.
     pub scheduler: String,
     /// CPU busy time / run duration.
     pub utilisation: f64,
-    /// Its tasks.
-    pub tasks: Vec<TaskSummary>,
+    /// Its tasks by name.
+    pub tasks: std::collections::BTreeMap<String, TaskSummary>,
 }
 
 /// One task in `summary.kernels`.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct TaskSummary {
-    /// Task name.
-    pub name: String,
     /// `periodic` or `event`.
     pub activation: String,
     /// Priority.

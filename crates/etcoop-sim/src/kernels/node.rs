@@ -6,11 +6,19 @@
 //! best is another; a job that gets the CPU for the first time runs its input actions
 //! ([`Hooks::on_start`]) and draws its execution time. A zero execution time completes at once,
 //! so a chain of zero-time jobs runs within the instant.
+//!
+//! Tie rule: a computation that ends within [`TIME_EPS`] after an instant ends at that instant
+//! (floating-point sums such as `0.001 + 0.004` and `0.005` then meet), and a completion comes
+//! before any release at the same instant: a job that ends exactly when a more urgent one is
+//! released is not preempted.
 use super::policy::{Offer, Policy};
 use super::schedule_log::{Interval, ScheduleLog};
 use super::task::{Activation, Job, Task, TaskState};
 use super::NodeId;
 use crate::error::SimError;
+
+/// Completion tolerance, s (1 ps).
+pub const TIME_EPS: f64 = 1e-12;
 
 /// The actions of jobs: what the loop does when a job starts and when it completes.
 pub trait Hooks {
@@ -167,7 +175,7 @@ impl Node {
         let mut progressed = false;
         loop {
             if let Some(r) = self.running {
-                if self.finish_at <= now {
+                if self.finish_at <= now + TIME_EPS {
                     let used = now - self.run_since;
                     self.busy += used;
                     self.tasks[r].stats.busy_s += used;
