@@ -279,7 +279,7 @@ pub fn compile(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
                 ));
             }
             let networked = spec.sensors.link == etcoop_sim::sensors::SensorLink::Network;
-            k.validate(spec.sample_time, networked)
+            k.validate(spec.sample_time, spec.duration, networked)
                 .map_err(|(f, m)| field(f, m))?;
             Some(k.resolve(spec.sample_time))
         }

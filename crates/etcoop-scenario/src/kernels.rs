@@ -24,6 +24,7 @@
 //! [kernels.actuator]               # event-driven on control frames by default
 //! exec = { kind = "constant", value = 1e-4 }
 //! ```
+use crate::decode::{self, Kinds};
 use etcoop_sim::kernels::{
     Activation, ExecTime, KernelConfig, NodeConfig, NodeId, PlantBreaks, Policy, TaskConfig,
 };
@@ -31,6 +32,30 @@ use serde::Deserialize;
 
 /// Most interfering tasks per node.
 pub const MAX_LOAD_TASKS: usize = 32;
+/// Most periodic releases in a run, over all tasks (`Σ duration / period`): bounded work and a
+/// bounded schedule log (each release logs a few intervals).
+pub const MAX_RELEASES: f64 = 2e6;
+
+fn releases(path: String, period: f64, duration: f64) -> Result<(), FieldError> {
+    if duration / period > MAX_RELEASES {
+        return Err(err(
+            path,
+            format!("{period} s gives more than {MAX_RELEASES:e} releases in the {duration} s run"),
+        ));
+    }
+    Ok(())
+}
+
+impl NodeSpec {
+    /// `Σ duration / period` of its periodic tasks.
+    fn releases(&self, id: NodeId, sample_time: f64, duration: f64) -> f64 {
+        let own = match self.activation(id) {
+            ActivationKind::Periodic => duration / self.period.unwrap_or(sample_time),
+            ActivationKind::Event => 0.0,
+        };
+        own + self.load.iter().map(|l| duration / l.period).sum::<f64>()
+    }
+}
 
 /// `[kernels]`.
 #[derive(Clone, Debug, Deserialize, PartialEq, Default)]
@@ -135,13 +160,73 @@ fn one() -> f64 {
     1.0
 }
 
+// Parameter tables of the `exec` kinds, for the full-path phase of the decode
+// (`crate::decode`): a bad key or type inside `exec` names `kernels.<node>.exec.<key>`.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(dead_code)]
+struct ConstantParams {
+    value: f64,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(dead_code)]
+struct UniformParams {
+    min: f64,
+    max: f64,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(dead_code)]
+struct NormalParams {
+    mean: f64,
+    std: f64,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(dead_code)]
+struct MeasuredParams {
+    #[serde(default = "one")]
+    scale: f64,
+}
+
+/// `exec` kinds (one line per [`ExecSpec`] variant).
+pub const EXEC_KINDS: Kinds = &[
+    ("constant", decode::params::<ConstantParams>),
+    ("uniform", decode::params::<UniformParams>),
+    ("normal", decode::params::<NormalParams>),
+    ("measured", decode::params::<MeasuredParams>),
+];
+
+/// Phase 1 of the decode for `[kernels]`: every `exec` table (own tasks and load tasks) is
+/// checked against [`EXEC_KINDS`] with its full path.
+pub fn check_tagged(kernels: &toml::Value) -> Result<(), FieldError> {
+    for node in ["sensor", "controller", "actuator"] {
+        let Some(n) = kernels.get(node) else { continue };
+        if let Some(e) = n.get("exec") {
+            decode::tagged(e, &format!("kernels.{node}.exec"), EXEC_KINDS)?;
+        }
+        if let Some(toml::Value::Array(load)) = n.get("load") {
+            for (i, l) in load.iter().enumerate() {
+                if let Some(e) = l.get("exec") {
+                    decode::tagged(e, &format!("kernels.{node}.load[{i}].exec"), EXEC_KINDS)?;
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
 impl Default for ExecSpec {
     fn default() -> Self {
         ExecSpec::Constant { value: 0.0 }
     }
 }
 
-type FieldError = (String, String);
+use crate::decode::FieldError;
 
 fn err(path: String, msg: String) -> FieldError {
     (path, msg)
@@ -213,7 +298,7 @@ impl NodeSpec {
         })
     }
 
-    fn check(&self, id: NodeId, sample_time: f64) -> Result<(), FieldError> {
+    fn check(&self, id: NodeId, sample_time: f64, duration: f64) -> Result<(), FieldError> {
         let p = |n: &str| format!("kernels.{}.{n}", id.name());
         let act = self.activation(id);
         if id == NodeId::Sensor && act != ActivationKind::Periodic {
@@ -224,7 +309,9 @@ impl NodeSpec {
         }
         match act {
             ActivationKind::Periodic => {
-                positive(p("period"), self.period.unwrap_or(sample_time))?;
+                let period = self.period.unwrap_or(sample_time);
+                positive(p("period"), period)?;
+                releases(p("period"), period, duration)?;
                 non_negative(p("offset"), self.offset)?;
             }
             ActivationKind::Event => {
@@ -257,10 +344,16 @@ impl NodeSpec {
         }
         for (i, l) in self.load.iter().enumerate() {
             let q = |n: &str| format!("kernels.{}.load[{i}].{n}", id.name());
-            if l.name.trim().is_empty() || l.name.contains(',') {
+            if l.name.trim().is_empty()
+                || l.name.len() > 64
+                || l.name.chars().any(|c| c == ',' || c.is_control())
+            {
                 return Err(err(
                     q("name"),
-                    format!("must be a non-empty name without commas, got {:?}", l.name),
+                    format!(
+                        "must be a name of 1 to 64 bytes without commas or control characters, got {:?}",
+                        decode::clip(&l.name)
+                    ),
                 ));
             }
             if l.name == id.name() || self.load[..i].iter().any(|o| o.name == l.name) {
@@ -270,6 +363,7 @@ impl NodeSpec {
                 ));
             }
             positive(q("period"), l.period)?;
+            releases(q("period"), l.period, duration)?;
             non_negative(q("offset"), l.offset)?;
             if let Some(d) = l.deadline {
                 positive(q("deadline"), d)?;
@@ -320,7 +414,12 @@ impl NodeSpec {
 impl KernelsSpec {
     /// Check every field; `(field path, message)` on error, e.g.
     /// `("kernels.controller.exec.value", "must be non-negative and finite, got -1")`.
-    pub fn validate(&self, sample_time: f64, networked_sensors: bool) -> Result<(), FieldError> {
+    pub fn validate(
+        &self,
+        sample_time: f64,
+        duration: f64,
+        networked_sensors: bool,
+    ) -> Result<(), FieldError> {
         non_negative("kernels.wire_delay".into(), self.wire_delay)?;
         if networked_sensors && self.wire_delay != 0.0 {
             return Err(err(
@@ -328,9 +427,25 @@ impl KernelsSpec {
                 "the sensor frames go over [network] (sensors.link = \"network\"); wire_delay is the delay of the dedicated link used with sensors.link = \"ideal\"".into(),
             ));
         }
-        self.sensor.check(NodeId::Sensor, sample_time)?;
-        self.controller.check(NodeId::Controller, sample_time)?;
-        self.actuator.check(NodeId::Actuator, sample_time)
+        self.sensor.check(NodeId::Sensor, sample_time, duration)?;
+        self.controller
+            .check(NodeId::Controller, sample_time, duration)?;
+        self.actuator
+            .check(NodeId::Actuator, sample_time, duration)?;
+        let total = self.sensor.releases(NodeId::Sensor, sample_time, duration)
+            + self
+                .controller
+                .releases(NodeId::Controller, sample_time, duration)
+            + self
+                .actuator
+                .releases(NodeId::Actuator, sample_time, duration);
+        if total > MAX_RELEASES {
+            return Err(err(
+                "kernels".into(),
+                format!("the periodic tasks make {total:.3e} releases in the run (sum of duration / period), more than {MAX_RELEASES:e}"),
+            ));
+        }
+        Ok(())
     }
 
     /// The kernel configuration of the run (defaults filled in). Call after

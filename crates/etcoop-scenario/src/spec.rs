@@ -380,6 +380,9 @@ pub fn from_value(mut v: toml::Value) -> Result<ScenarioSpec, (String, String)> 
             decode::tagged(t, key, kinds)?;
         }
     }
+    if let Some(k) = v.get("kernels") {
+        crate::kernels::check_tagged(k)?;
+    }
     decode::at(v, "").map_err(|(p, m)| {
         let p = if p.is_empty() {
             "(top level)".into()

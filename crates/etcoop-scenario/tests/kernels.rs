@@ -101,6 +101,18 @@ fn bad_kernel_fields_are_named() {
             &["trigger_evaluation", "periodic", "kernels"],
         ),
         (&["kernels.cpu=2"], &["kernels", "cpu"]),
+        (
+            &["kernels.controller.load=[{name=\"a\",period=1e-9,priority=1,exec={kind=\"constant\",value=0}}]"],
+            &["kernels.controller.load[0].period", "releases"],
+        ),
+        (
+            &["kernels.controller.load=[{name=\"a\",period=5e-6,priority=1,exec={kind=\"constant\",value=0}},{name=\"b\",period=5e-6,priority=1,exec={kind=\"constant\",value=0}}]"],
+            &["kernels", "releases", "2e6"],
+        ),
+        (
+            &["kernels.actuator.exec={kind=\"constant\",value=0,scale=2}"],
+            &["kernels.actuator.exec.scale", "unknown field"],
+        ),
     ] {
         let e = err("paper-truetime", sets);
         for n in needles {

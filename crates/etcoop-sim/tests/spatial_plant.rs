@@ -164,6 +164,7 @@ fn run_passive() -> (Simulation, Vec<u8>) {
         trigger_reference: Default::default(),
         sensors: Default::default(),
         seed: 1,
+        kernels: None,
     };
     let blocks = Blocks {
         controller: Box::new(Passive) as Box<dyn Controller>,

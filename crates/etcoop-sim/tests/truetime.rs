@@ -61,7 +61,10 @@ fn paper_truetime_with_zero_execution_times_is_paper_wlan() {
     let k = b.summary.kernels.expect("kernel summary");
     assert_eq!(k.sensor.tasks["sensor"].stats.completed, 628);
     assert_eq!(k.controller.tasks["controller"].stats.completed, 628);
-    assert_eq!(k.actuator.tasks["actuator"].stats.completed, cb.applied + cb.stale);
+    assert_eq!(
+        k.actuator.tasks["actuator"].stats.completed,
+        cb.applied + cb.stale
+    );
     // `every-event` breaks change nothing here: every event touches the plant or is a row.
     let mut with = ZERO.to_vec();
     with.push("kernels.plant_breaks=\"every-event\"");

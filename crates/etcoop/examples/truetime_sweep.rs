@@ -65,7 +65,11 @@ fn run_point(cc: f64, load: bool) -> Point {
         }),
         response: runs
             .iter()
-            .map(|s| s.kernels.as_ref().expect("kernels").controller.tasks["controller"].stats.response_max_s)
+            .map(|s| {
+                s.kernels.as_ref().expect("kernels").controller.tasks["controller"]
+                    .stats
+                    .response_max_s
+            })
             .fold(0.0, f64::max),
     }
 }
@@ -79,13 +83,24 @@ fn table(title: &str, pts: &[Point], fine: (f64, f64)) {
         let q = (p.cc * 4e3).round() as i64;
         q % 4 == 0 || (fine.0..fine.1).contains(&(p.cc * 1e3))
     }) {
-        let f = |v: f64, s: f64| if v.is_nan() { "–".to_string() } else { format!("{:.2}", v * s) };
+        let f = |v: f64, s: f64| {
+            if v.is_nan() {
+                "–".to_string()
+            } else {
+                format!("{:.2}", v * s)
+            }
+        };
         println!(
             "| {} | {} | {} | {} | {} | {} | {} | {:.2} |",
             p.cc * 1e3,
             p.diverged,
-            p.earliest_divergence.map_or("–".into(), |t| format!("{t:.2}")),
-            if p.n.is_nan() { "–".into() } else { format!("{:.0}", p.n) },
+            p.earliest_divergence
+                .map_or("–".into(), |t| format!("{t:.2}")),
+            if p.n.is_nan() {
+                "–".into()
+            } else {
+                format!("{:.0}", p.n)
+            },
             f(p.iav_px, 1e3),
             f(p.iav_pz, 1e3),
             f(p.max_err, 1e3),
@@ -118,10 +133,12 @@ fn main() {
     );
     let x: Vec<f64> = grid.iter().map(|c| c * 1e3).collect();
     let col = |c: &[Point], f: &dyn Fn(&Point) -> f64| c.iter().map(f).collect::<Vec<f64>>();
-    let labels = ["controller alone", "with a 5 ms / 1 ms higher-priority load"];
-    let series = |f: &dyn Fn(&Point) -> f64| -> Vec<Vec<f64>> {
-        curves.iter().map(|c| col(c, f)).collect()
-    };
+    let labels = [
+        "controller alone",
+        "with a 5 ms / 1 ms higher-priority load",
+    ];
+    let series =
+        |f: &dyn Fn(&Point) -> f64| -> Vec<Vec<f64>> { curves.iter().map(|c| col(c, f)).collect() };
     let frac = series(&|p| p.diverged as f64 / SEEDS as f64);
     let n = series(&|p| p.n);
     let err = series(&|p| p.max_err * 1e3);

@@ -37,7 +37,14 @@ fn kernel_runs_write_the_schedule() {
     let dir = std::env::temp_dir().join(format!("etcoop-sched-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let o = Command::new(env!("CARGO_BIN_EXE_etcoop"))
-        .args(["run", "paper-truetime", "--no-wall-time", "--set", "duration=0.2", "--out"])
+        .args([
+            "run",
+            "paper-truetime",
+            "--no-wall-time",
+            "--set",
+            "duration=0.2",
+            "--out",
+        ])
         .arg(&dir)
         .output()
         .expect("the etcoop binary runs");
