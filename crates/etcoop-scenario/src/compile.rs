@@ -269,21 +269,7 @@ pub fn compile(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
     }
     spec.network.validate().map_err(|(f, m)| field(f, m))?;
     check_interference(&spec)?;
-    let kernels = match &spec.kernels {
-        None => None,
-        Some(k) => {
-            if spec.trigger_evaluation == Evaluation::Continuous {
-                return Err(field(
-                    "trigger_evaluation",
-                    "must be \"periodic\" with [kernels]: the controller runs when its task runs",
-                ));
-            }
-            let networked = spec.sensors.link == etcoop_sim::sensors::SensorLink::Network;
-            k.validate(spec.sample_time, spec.duration, networked)
-                .map_err(|(f, m)| field(f, m))?;
-            Some(k.resolve(spec.sample_time))
-        }
-    };
+    let kernels = crate::kernels::compile(&spec)?;
     let run = RunConfig {
         scenario: spec.name.clone(),
         duration: spec.duration,

@@ -422,6 +422,7 @@ pub fn compile_spatial(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
         trigger_reference: spec.trigger_reference,
         sensors: spec.sensors,
         seed: spec.seed,
+        kernels: crate::kernels::compile(&spec)?,
     };
     let planar = SystemModel {
         arms: Vec::new(),

@@ -68,7 +68,10 @@ fn dynamics_of_a_scorbot_arm() {
     }
     let t = d.tool_pose.translation;
     for (i, x) in [t.x, t.y, t.z].iter().enumerate() {
-        assert!(close(v["tool_pose"][i].as_f64().unwrap(), *x), "position first");
+        assert!(
+            close(v["tool_pose"][i].as_f64().unwrap(), *x),
+            "position first"
+        );
     }
     let o = etcoop(&["dynamics", "paper-3d-passive", "--q", "0,0,0"]);
     assert_eq!(o.status.code(), Some(2));
