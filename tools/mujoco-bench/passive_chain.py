@@ -14,8 +14,9 @@ start pose, passed on the command line (`etcoop dynamics` prints them; defaults 
 
 Usage:
     python3 tools/mujoco-bench/passive_chain.py [--steps 6280] [--repeat 5]
-Prints the stepping time of each repeat (time.perf_counter around the mj_step loop, after
-compilation) and the best; `time python3 ...` gives the whole process.
+Prints the stepping time of each repeat (wall: time.perf_counter; CPU: time.process_time, around
+the mj_step loop only, after model compilation; the interpreter's start and `import mujoco` are
+not counted) and the best CPU time. On a loaded machine compare CPU times.
 """
 import argparse
 import math
@@ -89,12 +90,14 @@ def main():
         d.qpos[6:9] = [0.15, 0.10, 0.0]
         mujoco.mj_forward(m, d)
         t0 = time.perf_counter()
+        c0 = time.process_time()
         for _ in range(args.steps):
             mujoco.mj_step(m, d)
         dt = time.perf_counter() - t0
-        best = min(best, dt)
-        print(f"repeat {r}: {args.steps} RK4 steps in {dt * 1e3:.1f} ms; bar at ({d.qpos[6]:.4f}, {d.qpos[7]:.4f}, {d.qpos[8]:.4f})")
-    print(f"best: {best * 1e3:.1f} ms ({best / args.steps * 1e6:.2f} us per step), mujoco {mujoco.__version__}")
+        dc = time.process_time() - c0
+        best = min(best, dc)
+        print(f"repeat {r}: {args.steps} RK4 steps in {dt * 1e3:.1f} ms wall, {dc * 1e3:.1f} ms CPU; bar at ({d.qpos[6]:.4f}, {d.qpos[7]:.4f}, {d.qpos[8]:.4f})")
+    print(f"best CPU: {best * 1e3:.1f} ms ({best / args.steps * 1e6:.2f} us per step), mujoco {mujoco.__version__}")
 
 
 def ik_paper():

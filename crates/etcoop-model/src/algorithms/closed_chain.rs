@@ -10,7 +10,8 @@
 //! `(J M_r⁻¹ Jᵀ + Wᵀ M_o⁻¹ W) F = J M_r⁻¹(τ − τ_d − h) + J̇q̇ + Wᵀ M_o⁻¹ G_o − Ẇᵀẋ_o + K_d ε̇ + K_p ε`,
 //! solved by Cholesky; then `q̈ = M_r⁻¹(τ − τ_d − h − JᵀF)` and `ẍ_o = M_o⁻¹(W F − G_o)`.
 //! `J M_r⁻¹ Jᵀ` is block diagonal (one 3×3 block per arm); `Wᵀ M_o⁻¹ W` couples all arms.
-//! Valid for redundant arms (n_i > 3) too. No allocation.
+//! Valid for redundant arms (n_i > 3) too. Arms with n = 3 use the fixed-size kernel of
+//! [`closed_chain_fixed`](super::closed_chain_fixed) (same arithmetic, bit-identical). No allocation.
 use super::arm_terms::arm_terms;
 use super::grasp_map::grasp_bias;
 use crate::error::ModelError;
@@ -36,10 +37,41 @@ pub fn closed_chain_dynamics(
     let go = sys.object.gravity_wrench(sys.gravity);
     arm_terms(sys, ws, q, qd, xo, xod);
     let nk = 3 * k;
-    ws.a.fill(0.0);
+    ws.a.as_mut_slice().fill(0.0);
     let mut off = 0;
     for i in 0..k {
         let n = sys.arms[i].dof();
+        if n == 3 {
+            // Fixed-size kernel, bit-identical to the loop below (closed_chain_fixed.rs).
+            // Ẇ_iᵀẋ_o from the lever in W_iᵀ (W_iᵀ[1][2] = ρ_x, W_iᵀ[0][2] = −ρ_z): no sin/cos.
+            let (rx, rz) = (ws.wt[i][1][2], -ws.wt[i][0][2]);
+            let w2 = xod[2] * xod[2];
+            let gb = [-w2 * rx, -w2 * rz, 0.0];
+            debug_assert_eq!(gb, grasp_bias(xo, xod, &sys.grasps[i]));
+            super::closed_chain_fixed::arm_block::<3>(super::closed_chain_fixed::ArmBlock {
+                d: &ws.arms[i],
+                y: &mut ws.y[i],
+                minv_jt: &mut ws.minv_jt[i],
+                tau: &tau[off..off + 3],
+                tau_d: &tau_d[off..off + 3],
+                a: ws.a.as_mut_slice(),
+                nk,
+                i,
+                rhs: &mut ws.wrench[3 * i..3 * i + 3],
+                gb,
+                eps: &ws.eps[3 * i..3 * i + 3],
+                eps_dot: &ws.eps_dot[3 * i..3 * i + 3],
+                kp: sys.baumgarte_kp,
+                kd: sys.baumgarte_kd,
+            })
+            .map_err(|(row, pivot)| ModelError::NotPositiveDefinite {
+                what: "arm mass matrix",
+                row,
+                pivot,
+            })?;
+            off += n;
+            continue;
+        }
         let d = &ws.arms[i];
         // Cholesky of M_i.
         let l = &mut ws.chol[i];
@@ -90,50 +122,69 @@ pub fn closed_chain_dynamics(
         }
         off += n;
     }
-    // Object coupling: A_ij += W_iᵀ M_o⁻¹ W_j ; rhs_i += W_iᵀ M_o⁻¹ G_o.
-    let inv_mo = [1.0 / mo[0], 1.0 / mo[1], 1.0 / mo[2]];
-    let a = ws.a.as_mut_slice();
-    for i in 0..k {
-        let wi = ws.wt[i];
-        for r in 0..3 {
-            let mut s = 0.0;
-            for c in 0..3 {
-                s += wi[r][c] * go[c] * inv_mo[c];
+    if k == 2 {
+        // Fixed-size 6 × 6 tail, bit-identical to the generic one below (closed_chain_fixed.rs).
+        super::closed_chain_fixed::tail_two_arms(
+            &ws.wt,
+            mo,
+            go,
+            ws.a.as_mut_slice(),
+            &mut ws.wrench,
+            &mut ws.xodd,
+        )
+        .map_err(|(row, pivot)| ModelError::NotPositiveDefinite {
+            what: "closed-chain constraint matrix J M⁻¹ Jᵀ + Wᵀ M_o⁻¹ W",
+            row,
+            pivot,
+        })?;
+    } else {
+        // Object coupling: A_ij += W_iᵀ M_o⁻¹ W_j ; rhs_i += W_iᵀ M_o⁻¹ G_o.
+        let inv_mo = [1.0 / mo[0], 1.0 / mo[1], 1.0 / mo[2]];
+        let a = ws.a.as_mut_slice();
+        for i in 0..k {
+            let wi = ws.wt[i];
+            for r in 0..3 {
+                let mut s = 0.0;
+                for c in 0..3 {
+                    s += wi[r][c] * go[c] * inv_mo[c];
+                }
+                ws.wrench[3 * i + r] += s;
             }
-            ws.wrench[3 * i + r] += s;
-        }
-        for j in 0..k {
-            let wj = ws.wt[j];
-            for c in 0..3 {
-                for r in 0..3 {
-                    // (W_iᵀ M_o⁻¹ W_j)_{rc} = Σ_l W_iᵀ[r][l] W_jᵀ[c][l] / m_l
-                    let s = wi[r][0] * wj[c][0] * inv_mo[0]
-                        + wi[r][1] * wj[c][1] * inv_mo[1]
-                        + wi[r][2] * wj[c][2] * inv_mo[2];
-                    a[(3 * i + r) + nk * (3 * j + c)] += s;
+            for j in 0..k {
+                let wj = ws.wt[j];
+                for c in 0..3 {
+                    for r in 0..3 {
+                        // (W_iᵀ M_o⁻¹ W_j)_{rc} = Σ_l W_iᵀ[r][l] W_jᵀ[c][l] / m_l
+                        let s = wi[r][0] * wj[c][0] * inv_mo[0]
+                            + wi[r][1] * wj[c][1] * inv_mo[1]
+                            + wi[r][2] * wj[c][2] * inv_mo[2];
+                        a[(3 * i + r) + nk * (3 * j + c)] += s;
+                    }
                 }
             }
         }
-    }
-    cholesky_in_place(&mut ws.a, nk).map_err(|(row, pivot)| ModelError::NotPositiveDefinite {
-        what: "closed-chain constraint matrix J M⁻¹ Jᵀ + Wᵀ M_o⁻¹ W",
-        row,
-        pivot,
-    })?;
-    cholesky_solve_in_place(&ws.a, nk, &mut ws.wrench);
-    // Object acceleration.
-    let mut wf = [0.0; 3];
-    for i in 0..k {
-        let wi = ws.wt[i];
-        for l in 0..3 {
-            // (W F)_l = Σ_i Σ_r W_i[l][r] F_i[r] = Σ_r W_iᵀ[r][l] F_i[r]
-            for r in 0..3 {
-                wf[l] += wi[r][l] * ws.wrench[3 * i + r];
+        cholesky_in_place(&mut ws.a, nk).map_err(|(row, pivot)| {
+            ModelError::NotPositiveDefinite {
+                what: "closed-chain constraint matrix J M⁻¹ Jᵀ + Wᵀ M_o⁻¹ W",
+                row,
+                pivot,
+            }
+        })?;
+        cholesky_solve_in_place(&ws.a, nk, &mut ws.wrench);
+        // Object acceleration.
+        let mut wf = [0.0; 3];
+        for i in 0..k {
+            let wi = ws.wt[i];
+            for l in 0..3 {
+                // (W F)_l = Σ_i Σ_r W_i[l][r] F_i[r] = Σ_r W_iᵀ[r][l] F_i[r]
+                for r in 0..3 {
+                    wf[l] += wi[r][l] * ws.wrench[3 * i + r];
+                }
             }
         }
-    }
-    for l in 0..3 {
-        ws.xodd[l] = (wf[l] - go[l]) / mo[l];
+        for l in 0..3 {
+            ws.xodd[l] = (wf[l] - go[l]) / mo[l];
+        }
     }
     // Joint accelerations q̈_i = y_i − X_i F_i.
     let mut off = 0;

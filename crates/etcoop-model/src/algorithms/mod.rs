@@ -1,6 +1,7 @@
 //! The algorithms, one per file. Each reads a model and writes its scratch data.
 pub mod arm_terms;
 pub mod closed_chain;
+pub(crate) mod closed_chain_fixed;
 pub mod coriolis;
 pub mod crba;
 pub mod forward_kinematics;
