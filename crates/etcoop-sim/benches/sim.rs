@@ -75,6 +75,33 @@ fn bench(c: &mut Criterion) {
             })
         });
     }
+    // The 3-D chain (issue 8): `paper-3d-passive` for the full 6.28 s (two 5-DOF SCORBOT-ER
+    // VPlus arms, 12 grasp constraints, quaternion state), exact engine, RK4 at 1 ms.
+    let p3 = etcoop_scenario::load(
+        "paper-3d-passive",
+        &[
+            "duration=6.28".to_string(),
+            "plant.min_sigma=1e-9".to_string(),
+        ],
+    )
+    .expect("paper-3d-passive scenario");
+    let (out, _) = p3.run().expect("run starts");
+    assert!(
+        !out.summary.diverged,
+        "3-D benchmark run diverged: {:?}",
+        out.summary.divergence_reason
+    );
+    assert_eq!(out.summary.plant_steps, 6280);
+    g.sample_size(10);
+    g.bench_function(
+        "passive paper-3d run, 6.28 s (exact engine, 6280 RK4 steps)",
+        |b| {
+            b.iter(|| {
+                let (out, _) = black_box(&p3).run().unwrap();
+                black_box(out.trace.nrows())
+            })
+        },
+    );
     g.finish();
 }
 
