@@ -8,7 +8,10 @@
 //! | 3 | wrenches `F{arm}_x, F{arm}_z, F{arm}_m` each end-effector applies on the object | internal wrenches `FI{arm}_*` = (I − W†W)F |
 //!
 //! Columns are found by name (docs/outputs.md), so any number of arms and joints works; a panel
-//! whose columns are absent is drawn with "no data".
+//! whose columns are absent is drawn with "no data". A spatial trace (it has `py`) gets a fourth
+//! row, 1500 × 1800 px: the object path in the x–y plane (top view) and the object's
+//! orientation (`quat_*`) and angular velocity (`w*`) vs t; its wrench panels show every
+//! component (`_x, _y, _z, _mx, _my, _mz`).
 use anyhow::{Context, Result};
 use etcoop_report::{figure, Panel, Series, Style};
 use etcoop_sim::trace::Trace;
@@ -104,12 +107,21 @@ pub fn plot_trace(trace: &Trace, title: &str, path: &Path) -> Result<()> {
 
     let q = columns(trace, |n| matches(n, "q", is_index));
     let tau = columns(trace, |n| matches(n, "tau", is_index));
-    let wrench = columns(trace, |n| matches(n, "F", |r| matches!(r, "x" | "z" | "m")));
-    let internal = columns(trace, |n| {
-        matches(n, "FI", |r| matches!(r, "x" | "z" | "m"))
-    });
+    let spatial = trace.col_index("py").is_some();
+    let comp = |r: &str| {
+        if spatial {
+            matches!(r, "x" | "y" | "z" | "mx" | "my" | "mz")
+        } else {
+            matches!(r, "x" | "z" | "m")
+        }
+    };
+    let wrench = columns(trace, |n| matches(n, "F", comp));
+    let internal = columns(trace, |n| matches(n, "FI", comp));
+    let py = col("py");
+    let orientation = columns(trace, |n| n.starts_with("quat_"));
+    let rates = columns(trace, |n| matches!(n, "wx" | "wy" | "wz"));
 
-    let panels = vec![
+    let mut panels = vec![
         path_panel,
         pose,
         panel_of(&t, "joint angles", "q [rad]", &q, Style::Line),
@@ -135,10 +147,39 @@ pub fn plot_trace(trace: &Trace, title: &str, path: &Path) -> Result<()> {
             Style::Line,
         ),
     ];
+    let mut size = SIZE;
+    let mut rows = 3;
+    if spatial {
+        let mut top = Panel::new("object path (x–y plane, top view)", "p_x [m]", "p_y [m]")
+            .equal_aspect(true)
+            .with(Series::line("object", &px, &py));
+        if let (Some(x0), Some(y0)) = (px.first(), py.first()) {
+            top = top.with(Series::new(
+                "start",
+                std::slice::from_ref(x0),
+                std::slice::from_ref(y0),
+                Style::Points,
+            ));
+        }
+        panels.push(top);
+        let mut orient = panel_of(
+            &t,
+            "object orientation and angular velocity",
+            "quaternion;  ω [rad/s]",
+            &orientation,
+            Style::Line,
+        );
+        for (n, v) in &rates {
+            orient = orient.with(Series::new(n.clone(), &t, v, Style::Dashed));
+        }
+        panels.push(orient);
+        rows = 4;
+        size = (SIZE.0, SIZE.1 * 4 / 3);
+    }
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     }
-    figure(path, title, &panels, 3, 2, SIZE)
+    figure(path, title, &panels, rows, 2, size)
         .with_context(|| format!("drawing {}", path.display()))?;
     Ok(())
 }

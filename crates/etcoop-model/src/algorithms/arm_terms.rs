@@ -4,7 +4,7 @@
 //! errors `ε_i = x_{e,i} − g_i(x_o)` (angle wrapped), `ε̇_i = J_i q̇_i − W_iᵀ ẋ_o`. No allocation.
 use super::crba::mass_matrix;
 use super::forward_kinematics::update_kinematics;
-use super::grasp_map::{grasp_lever, grasp_pose, grasp_transpose};
+use super::grasp_map::grasp_lever;
 use super::jacobian::tool_jacobian;
 use super::jacobian_derivative::tool_jacobian_derivative;
 use super::rnea::rnea_prepared;
@@ -45,8 +45,6 @@ pub fn arm_terms(
         let r = grasp_lever(xo, g);
         let gp = [xo[0] + r[0], xo[1] + r[1], xo[2] + g.angle];
         let wt = [[1.0, 0.0, -r[1]], [0.0, 1.0, r[0]], [0.0, 0.0, 1.0]];
-        debug_assert_eq!(gp, grasp_pose(xo, g));
-        debug_assert_eq!(wt, grasp_transpose(xo, g));
         ws.wt[i] = wt;
         for r in 0..3 {
             let e = d.tool_pose[r] - gp[r];

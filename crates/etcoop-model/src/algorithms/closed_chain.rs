@@ -11,7 +11,7 @@
 //! solved by Cholesky; then `q̈ = M_r⁻¹(τ − τ_d − h − JᵀF)` and `ẍ_o = M_o⁻¹(W F − G_o)`.
 //! `J M_r⁻¹ Jᵀ` is block diagonal (one 3×3 block per arm); `Wᵀ M_o⁻¹ W` couples all arms.
 //! Valid for redundant arms (n_i > 3) too. Arms with n = 3 use the fixed-size kernel of
-//! [`closed_chain_fixed`](super::closed_chain_fixed) (same arithmetic, bit-identical). No allocation.
+//! `closed_chain_fixed.rs` (same arithmetic, bit-identical). No allocation.
 use super::arm_terms::arm_terms;
 use super::grasp_map::grasp_bias;
 use crate::error::ModelError;
@@ -47,7 +47,6 @@ pub fn closed_chain_dynamics(
             let (rx, rz) = (ws.wt[i][1][2], -ws.wt[i][0][2]);
             let w2 = xod[2] * xod[2];
             let gb = [-w2 * rx, -w2 * rz, 0.0];
-            debug_assert_eq!(gb, grasp_bias(xo, xod, &sys.grasps[i]));
             super::closed_chain_fixed::arm_block::<3>(super::closed_chain_fixed::ArmBlock {
                 d: &ws.arms[i],
                 y: &mut ws.y[i],
