@@ -24,43 +24,50 @@ pub use error::ScenarioError;
 /// Load a scenario by built-in name or file path, apply `key=value` overrides, compile.
 /// A scenario file's relative `arms[].urdf` paths are read from the file's directory.
 pub fn load(name_or_path: &str, sets: &[String]) -> Result<Compiled, ScenarioError> {
-    let (origin, text) = builtins::source(name_or_path)?;
-    let dir = if builtins::names().contains(&name_or_path) {
-        None
-    } else {
-        std::path::Path::new(name_or_path).parent()
-    };
-    load_text_in(&origin, &text, sets, dir)
+    let (origin, value) = tree(name_or_path, sets)?;
+    load_value(&origin, value)
 }
 
 /// [`load`] from the TOML text itself; `origin` names it in errors (a file name, `built-in x`).
 /// Relative `arms[].urdf` paths are read from the current directory.
 pub fn load_text(origin: &str, text: &str, sets: &[String]) -> Result<Compiled, ScenarioError> {
-    load_text_in(origin, text, sets, None)
+    load_value(origin, tree_text(origin, text, sets)?)
 }
 
-fn load_text_in(
-    origin: &str,
-    text: &str,
-    sets: &[String],
-    dir: Option<&std::path::Path>,
-) -> Result<Compiled, ScenarioError> {
-    let origin = origin.to_string();
+/// The value tree of a built-in or a file after the `key=value` overrides, not yet validated
+/// (for callers that edit it further: sweeps, the Python bindings). Returns `(origin, tree)`.
+/// A file's relative `arms[].urdf` paths are resolved against the file's directory, as by
+/// [`load`].
+pub fn tree(name_or_path: &str, sets: &[String]) -> Result<(String, toml::Value), ScenarioError> {
+    let (origin, text) = builtins::source(name_or_path)?;
+    let mut value = tree_text(&origin, &text, sets)?;
+    if !builtins::names().contains(&name_or_path) {
+        if let Some(d) = std::path::Path::new(name_or_path).parent() {
+            spatial::resolve_urdf_paths(&mut value, d);
+        }
+    }
+    Ok((origin, value))
+}
+
+/// [`tree`] from the TOML text itself (no path is resolved).
+pub fn tree_text(origin: &str, text: &str, sets: &[String]) -> Result<toml::Value, ScenarioError> {
     let mut value: toml::Value = toml::from_str(text).map_err(|e| ScenarioError::Parse {
-        origin: origin.clone(),
+        origin: origin.to_string(),
         message: one_line(e.message()),
         line: e.span().map(|s| text[..s.start].lines().count().max(1)),
     })?;
     for s in sets {
-        overrides::apply(&mut value, s).map_err(|m| ScenarioError::Override {
-            set: decode::clip(s),
-            message: one_line(&m),
-        })?;
+        overrides::apply(&mut value, s).map_err(|m| override_error(s, &m))?;
     }
-    if let Some(d) = dir {
-        spatial::resolve_urdf_paths(&mut value, d);
+    Ok(value)
+}
+
+/// The error of an override `set` (`key=value` text) that could not be applied.
+pub fn override_error(set: &str, message: &str) -> ScenarioError {
+    ScenarioError::Override {
+        set: decode::clip(set),
+        message: one_line(message),
     }
-    load_value(&origin, value)
 }
 
 /// [`load`] from a value tree (after overrides); `origin` names it in errors.

@@ -12,11 +12,16 @@ pub const MAX_KEY_DEPTH: usize = 32;
 /// Apply one `key=value` override.
 pub fn apply(root: &mut Value, set: &str) -> Result<(), String> {
     let (key, raw) = set.split_once('=').ok_or("expected key=value")?;
+    apply_value(root, key, parse_value(raw.trim()))
+}
+
+/// Set the field at the dotted path `key` to `value` (what [`apply`] does after parsing the
+/// value; for callers that already hold a value, e.g. the Python bindings and sweeps).
+pub fn apply_value(root: &mut Value, key: &str, value: Value) -> Result<(), String> {
     let key = key.trim();
     if key.is_empty() {
         return Err("empty key".into());
     }
-    let value = parse_value(raw.trim());
     let parts: Vec<&str> = key.split('.').collect();
     if parts.len() > MAX_KEY_DEPTH {
         return Err(format!(
@@ -62,7 +67,9 @@ pub fn apply(root: &mut Value, set: &str) -> Result<(), String> {
     Ok(())
 }
 
-fn parse_value(raw: &str) -> Value {
+/// The value of a `--set`: TOML (`0.3`, `"text"`, `[1, 2]`, `{ kind = "tt" }`), or the raw text
+/// as a string when it is not valid TOML.
+pub fn parse_value(raw: &str) -> Value {
     match toml::from_str::<toml::Table>(&format!("v = {raw}")) {
         Ok(mut t) => t.remove("v").unwrap_or(Value::String(raw.into())),
         Err(_) => Value::String(raw.to_string()),

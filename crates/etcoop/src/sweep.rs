@@ -2,6 +2,9 @@
 //! `sweep.csv` (one row per run), `sweep.json` (aggregates per grid point) and `sweep.png`
 //! (a metric vs the first swept parameter, mean ± std band). Format and rules: docs/network.md.
 //!
+//! The plan, the run order, one run and the flattening of its summary are `etcoop_sweep`'s
+//! (shared with the Python package); this file writes the files.
+//!
 //! Order: run `i = g · seeds + (s − 1)` for grid point `g` (row-major over the `--param`s, the
 //! last one fastest) and seed `s = 1..=N`. Results are collected, sorted by `i` and only then
 //! written, so the files are identical whatever `--jobs` is (no wall times in them).
@@ -11,7 +14,6 @@
 use crate::{note, out};
 use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use rayon::prelude::*;
 use serde_json::{json, Map, Value};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -21,7 +23,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
 /// Default metric of the figure: Euclidean norm of the max (e_px, e_pz, e_φ) after the window.
-pub const DEFAULT_METRIC: &str = "metrics.max_error_after_window.norm";
+pub const DEFAULT_METRIC: &str = etcoop_sweep::DEFAULT_METRIC;
 
 pub use etcoop_scenario::range::Param;
 
@@ -60,76 +62,18 @@ struct RunResult {
     error: Option<String>,
 }
 
-const SKIP: &[&str] = &[
-    "delays",
-    "hist_edges_s",
-    "hist_counts",
-    "diverged",
-    "diverged_at_s",
-    "wall_time_s",
-];
-
-fn flatten(prefix: &str, v: &Value, out: &mut Vec<(String, f64)>) {
-    let key = |k: &str| {
-        if prefix.is_empty() {
-            k.to_string()
-        } else {
-            format!("{prefix}.{k}")
+impl From<&etcoop_sweep::Record> for RunResult {
+    fn from(r: &etcoop_sweep::Record) -> Self {
+        RunResult {
+            diverged: r.diverged(),
+            diverged_at: r.diverged_at(),
+            metrics: r
+                .summary
+                .as_ref()
+                .map(etcoop_sweep::flatten)
+                .unwrap_or_default(),
+            error: r.error.clone(),
         }
-    };
-    match v {
-        Value::Object(o) => {
-            for (k, x) in o {
-                if !SKIP.contains(&k.as_str()) {
-                    flatten(&key(k), x, out);
-                }
-            }
-        }
-        Value::Array(a) if a.len() <= 8 && a.iter().all(Value::is_number) => {
-            for (i, x) in a.iter().enumerate() {
-                flatten(&key(&i.to_string()), x, out);
-            }
-        }
-        Value::Number(n) => {
-            if let Some(f) = n.as_f64() {
-                out.push((prefix.to_string(), f));
-            }
-        }
-        _ => {}
-    }
-}
-
-fn run_one(scenario: &str, sets: &[String]) -> RunResult {
-    let fail = |e: String| RunResult {
-        diverged: true,
-        diverged_at: None,
-        metrics: Vec::new(),
-        error: Some(e),
-    };
-    let c = match etcoop_scenario::load(scenario, sets) {
-        Ok(c) => c,
-        Err(e) => return fail(e.to_string()),
-    };
-    let (out, _) = match c.run() {
-        Ok(r) => r,
-        Err(e) => return fail(e.to_string()),
-    };
-    let s = &out.summary;
-    let mut metrics = Vec::new();
-    let v = serde_json::to_value(s).unwrap_or(Value::Null);
-    flatten("", &v, &mut metrics);
-    if let Some(m) = &s.metrics {
-        let e = m.max_error_after_window;
-        metrics.push((
-            DEFAULT_METRIC.to_string(),
-            (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]).sqrt(),
-        ));
-    }
-    RunResult {
-        diverged: s.diverged,
-        diverged_at: s.diverged_at_s,
-        metrics,
-        error: None,
     }
 }
 
@@ -171,37 +115,16 @@ fn num(x: f64) -> Value {
 pub fn run(o: &Options) -> Result<ExitCode> {
     // Sizes first (no grid is built before they are known to be within the limits).
     let (_, n_runs) = etcoop_scenario::range::sweep_size(&o.params, o.seeds, o.jobs)?;
-    // Grid points, row-major (last --param fastest).
-    let mut grid: Vec<Vec<usize>> = vec![Vec::new()];
-    for p in &o.params {
-        grid = grid
-            .into_iter()
-            .flat_map(|g| (0..p.values.len()).map(move |i| [g.clone(), vec![i]].concat()))
-            .collect();
-    }
-    let point_sets = |g: &[usize]| -> Vec<String> {
-        let mut s = o.sets.clone();
-        s.extend(
-            o.params
-                .iter()
-                .zip(g)
-                .map(|(p, &i)| format!("{}={}", p.path, p.values[i])),
-        );
-        s
-    };
-    // Validate every grid point before launching anything.
-    for g in &grid {
-        let sets = point_sets(g);
-        etcoop_scenario::load(&o.scenario, &sets).with_context(|| {
-            let vals: Vec<String> = o
-                .params
-                .iter()
-                .zip(g)
-                .map(|(p, &i)| format!("{}={}", p.path, p.values[i]))
-                .collect();
-            format!("sweep grid point {}", vals.join(", "))
-        })?;
-    }
+    // The plan (runs in order: grid point row-major, last --param fastest, then seed); every
+    // grid point is validated before anything is launched.
+    let axes = o
+        .params
+        .iter()
+        .map(etcoop_sweep::Axis::from_param)
+        .collect();
+    let plan = etcoop_sweep::Plan::from_source(&o.scenario, &o.sets, axes, o.seeds)?;
+    plan.validate()?;
+    let grid: Vec<Vec<usize>> = (0..plan.points()).map(|g| plan.coordinates(g)).collect();
     out::create_dir(&o.out)?;
 
     let stop = Arc::new(AtomicBool::new(false));
@@ -217,29 +140,14 @@ pub fn run(o: &Options) -> Result<ExitCode> {
         )
         .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(o.jobs)
-        .build()
+    let records = plan
+        .run_range(0..n_runs, o.jobs, &stop, &|_| bar.inc(1))
         .context("building the thread pool")?;
-    let mut results: Vec<(usize, RunResult)> = pool.install(|| {
-        (0..n_runs)
-            .into_par_iter()
-            .filter_map(|i| {
-                if stop.load(Ordering::SeqCst) {
-                    return None;
-                }
-                let g = &grid[i / o.seeds as usize];
-                let seed = (i % o.seeds as usize) as u64 + 1;
-                let mut sets = point_sets(g);
-                sets.push(format!("seed={seed}"));
-                let r = run_one(&o.scenario, &sets);
-                bar.inc(1);
-                Some((i, r))
-            })
-            .collect()
-    });
+    let results: Vec<(usize, RunResult)> = records
+        .iter()
+        .map(|r| (r.index, RunResult::from(r)))
+        .collect();
     bar.finish_and_clear();
-    results.sort_by_key(|r| r.0);
     let interrupted = stop.load(Ordering::SeqCst) && results.len() < n_runs;
 
     // Columns: union of metric names in run order (first appearance).
