@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Every test of the repository (the README's test command; .ci/run calls it):
+#   1. cargo test --workspace   (the Rust crates; needs no Python)
+#   2. the Python package crates/etcoop-py: `pip install ./crates/etcoop-py` (maturin, PEP 517)
+#      in a fresh virtualenv, then its pytest suite (parity with the CLI built by step 1, custom
+#      Python blocks, sweeps on rayon, a process pool and a 2-worker Dask LocalCluster, examples).
+# Needs the Rust toolchain, python3 (>= 3.9, with venv and pip) and PyPI. PYTHON=... picks the
+# interpreter; the wheel is built in target/py (reused by the next run).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+repo=$PWD
+
+echo "== cargo test --workspace"
+cargo test --workspace
+
+echo "== cargo build -p etcoop (the CLI the Python parity tests compare with)"
+cargo build -p etcoop
+
+py=${PYTHON:-python3}
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+echo "== fresh virtualenv ($("$py" --version)) + pip install ./crates/etcoop-py"
+"$py" -m venv "$work/venv"
+export CARGO_TARGET_DIR="$repo/target/py"
+export PIP_DISABLE_PIP_VERSION_CHECK=1
+start=$(date +%s)
+"$work/venv/bin/pip" install --quiet ./crates/etcoop-py
+echo "pip install ./crates/etcoop-py: $(( $(date +%s) - start )) s"
+echo "== pip install pytest pandas dask[distributed] matplotlib"
+"$work/venv/bin/pip" install --quiet pytest pandas "dask[distributed]" matplotlib
+
+echo "== pytest crates/etcoop-py/tests"
+cd "$work"  # import the installed package, not the source tree
+PYTHONDONTWRITEBYTECODE=1 ETCOOP_CLI="$repo/target/debug/etcoop" \
+    "$work/venv/bin/python" -m pytest -p no:cacheprovider -q "$repo/crates/etcoop-py/tests"
