@@ -3,7 +3,8 @@
 #   1. cargo test --workspace   (the Rust crates; needs no Python)
 #   2. the Python package crates/etcoop-py: `pip install ./crates/etcoop-py` (maturin, PEP 517)
 #      in a fresh virtualenv, then its pytest suite (parity with the CLI built by step 1, custom
-#      Python blocks, sweeps on rayon, a process pool and a 2-worker Dask LocalCluster, examples).
+#      Python blocks, sweeps on rayon, a process pool, a 2-worker Dask LocalCluster and Ray,
+#      the examples).
 # Needs the Rust toolchain, python3 (>= 3.9, with venv and pip) and PyPI. PYTHON=... picks the
 # interpreter; the wheel is built in target/py (reused by the next run).
 set -euo pipefail
@@ -26,8 +27,10 @@ export PIP_DISABLE_PIP_VERSION_CHECK=1
 start=$(date +%s)
 "$work/venv/bin/pip" install --quiet ./crates/etcoop-py
 echo "pip install ./crates/etcoop-py: $(( $(date +%s) - start )) s"
-echo "== pip install pytest pandas dask[distributed] matplotlib"
+echo "== pip install pytest pandas dask[distributed] matplotlib ray"
 "$work/venv/bin/pip" install --quiet pytest pandas "dask[distributed]" matplotlib
+# Ray has wheels for fewer Python versions: without it, its one test is reported as skipped.
+"$work/venv/bin/pip" install --quiet ray || echo "ray is not installable here: test_ray is skipped"
 
 echo "== pytest crates/etcoop-py/tests"
 cd "$work"  # import the installed package, not the source tree

@@ -94,25 +94,41 @@ def test_load_does_not_alias_and_copies_deeply():
     assert a.get_path("arms.1.links.0.mass") == 1.5
 
 
-@pytest.mark.parametrize("arm, q, qd", [(1, [0.1, 0.2, 0.3], None), (2, [-0.4, 1.1, 0.7], [0.5, -0.2, 0.3])])
-def test_dynamics_equal_the_cli(cli, arm, q, qd):
-    args = ["dynamics", "paper", "--arm", str(arm), "--q", ",".join(map(str, q)), "--json"]
+SPATIAL = [n for n in BUILTINS if etcoop.Model(n).spatial]
+
+
+def dyn_cases():
+    yield "paper", 1, [0.1, 0.2, 0.3], None
+    yield "paper", 2, [-0.4, 1.1, 0.7], [0.5, -0.2, 0.3]
+    for name in SPATIAL[:1]:
+        n = etcoop.Model(name).dofs[0]
+        yield name, 1, [0.1 * (j + 1) for j in range(n)], [0.05 * (j - 1) for j in range(n)]
+
+
+@pytest.mark.parametrize("name, arm, q, qd", list(dyn_cases()))
+def test_dynamics_equal_the_cli(cli, name, arm, q, qd):
+    args = ["dynamics", name, "--arm", str(arm), "--q", ",".join(map(str, q)), "--json"]
     if qd:
         args += ["--qd", ",".join(map(str, qd))]
     ref = json.loads(run_cli(cli, *args).stdout)
-    d = etcoop.dynamics("paper", arm=arm, q=q, qd=qd)
+    d = etcoop.dynamics(name, arm=arm, q=q, qd=qd)
     assert set(d) == set(ref)
     for k, v in ref.items():
         np.testing.assert_array_equal(np.asarray(d[k]), np.asarray(v), err_msg=k)
-    m = etcoop.Model("paper")
+    m = etcoop.Model(name)
     np.testing.assert_array_equal(m.dynamics(arm, np.array(q), qd)["M"], d["M"])
 
 
-def test_urdf_equals_the_cli(cli):
-    for arm in (1, 2):
-        ref = run_cli(cli, "export-urdf", "paper", "--arm", str(arm)).stdout
-        assert etcoop.export_urdf("paper", arm=arm) == ref
-        assert etcoop.Model("paper").urdf(arm) == ref
+def test_there_is_a_spatial_builtin():
+    assert SPATIAL, "no spatial built-in: the spatial cases above test nothing"
+
+
+@pytest.mark.parametrize("name", ["paper"] + SPATIAL[:1])
+def test_urdf_equals_the_cli(cli, name):
+    for arm in range(1, etcoop.Model(name).n_arms + 1):
+        ref = run_cli(cli, "export-urdf", name, "--arm", str(arm)).stdout
+        assert etcoop.export_urdf(name, arm=arm) == ref
+        assert etcoop.Model(name).urdf(arm) == ref
 
 
 def test_model_grasp_map_holds_the_object_like_gravity_compensation():

@@ -117,3 +117,14 @@ def test_seeds_only_and_sizes():
         etcoop.sweep("paper", params={"trigger.xi": "0.3"})
     with pytest.raises(TypeError, match="client"):
         etcoop.sweep("paper-passive", set={"duration": 0.1}, client=42)
+
+
+def test_ray_gives_the_same_records(local):
+    ray = pytest.importorskip("ray")
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    try:
+        assert etcoop.sweep(SCEN, params=PARAMS, seeds=SEEDS, set=SET, client="ray") == local
+        assert etcoop.sweep(SCEN, params=PARAMS, seeds=SEEDS, set=SET, client=ray,
+                            chunk_size=5) == local
+    finally:
+        ray.shutdown()
