@@ -191,6 +191,12 @@ def _run_chunk(
     )
 
 
+# Default chunks per worker thread: enough that the last chunks to finish leave little idle time
+# (the tail is about 1/16 of a worker's share), few enough that the per-task cost (a few ms)
+# is negligible against runs of tens of milliseconds.
+CHUNKS_PER_WORKER = 16
+
+
 def _chunks(n: int, size: int) -> List[Tuple[int, int]]:
     return [(a, min(a + size, n)) for a in range(0, n, size)]
 
@@ -223,8 +229,8 @@ def sweep(
     1)``; the records come back in that order, whatever runs them:
 
     * ``client=None``: locally on ``jobs`` threads (0: all cores; rayon, the GIL released);
-    * a ``dask.distributed.Client``: chunks of ``chunk_size`` runs (default: about four per
-      worker thread) as tasks on its workers;
+    * a ``dask.distributed.Client``: chunks of ``chunk_size`` runs (default: about
+      ``CHUNKS_PER_WORKER`` = 16 per worker thread) as tasks on its workers;
     * ``"ray"`` or the ``ray`` module: the chunks as Ray tasks (``ray.init()`` first);
     * a ``concurrent.futures.Executor`` (e.g. ``ProcessPoolExecutor``): the chunks as futures.
 
@@ -252,7 +258,7 @@ def sweep(
         import ray  # noqa: F401  (an optional dependency)
 
         workers = max(1, int(ray.cluster_resources().get("CPU", 1)))
-        size = chunk_size or max(1, math.ceil(n / (4 * workers)))
+        size = chunk_size or max(1, math.ceil(n / (CHUNKS_PER_WORKER * workers)))
         ref = ray.put(payload)
         task = ray.remote(_run_chunk)
         futures = [task.remote(ref, plist, seeds, a, b) for a, b in _chunks(n, size)]
@@ -262,7 +268,7 @@ def sweep(
             workers = max(1, sum(client.nthreads().values()))
         except Exception:  # a client without workers yet
             workers = 1
-        size = chunk_size or max(1, math.ceil(n / (4 * workers)))
+        size = chunk_size or max(1, math.ceil(n / (CHUNKS_PER_WORKER * workers)))
         [remote] = client.scatter([payload], broadcast=True, hash=False)
         futures = [
             client.submit(_run_chunk, remote, plist, seeds, a, b, pure=False)
@@ -271,7 +277,7 @@ def sweep(
         parts = client.gather(futures)
     elif isinstance(client, concurrent.futures.Executor):
         workers = getattr(client, "_max_workers", None) or os.cpu_count() or 1
-        size = chunk_size or max(1, math.ceil(n / (4 * workers)))
+        size = chunk_size or max(1, math.ceil(n / (CHUNKS_PER_WORKER * workers)))
         futures = [
             client.submit(_run_chunk, payload, plist, seeds, a, b) for a, b in _chunks(n, size)
         ]
