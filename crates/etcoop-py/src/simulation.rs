@@ -431,6 +431,7 @@ impl Simulation {
         let mut out = RunOutput {
             trace: g.sim.trace().clone(),
             summary: g.sim.summary(),
+            schedule: g.sim.schedule_log(),
         };
         if g.sim.status() != Status::Running && out.trace.nrows() > 0 {
             g.compiled.add_metrics(&mut out, &g.sim.comm());
