@@ -41,6 +41,9 @@ pub struct Summary {
     /// with `[kernels]` only).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub kernels: Option<crate::kernels::KernelSummary>,
+    /// A deployment's own figures (`etcoop serve-plant`; docs/deploy.md); absent otherwise.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub deployment: Option<serde_json::Value>,
 }
 
 /// Communication counters in the summary.
@@ -71,6 +74,10 @@ pub struct Communication {
     pub sensor_applied: u64,
     /// Payload bits per sensor frame.
     pub sensor_payload_bits: u32,
+    /// More counters a deployment adds (`rejected`, `rejected_*`: docs/deploy.md); empty, and
+    /// absent from the JSON, in a simulation.
+    #[serde(flatten)]
+    pub extra: std::collections::BTreeMap<String, serde_json::Value>,
 }
 
 impl Summary {
@@ -112,6 +119,7 @@ impl Summary {
             metrics: None,
             network: None,
             kernels: None,
+            deployment: None,
         }
     }
 }

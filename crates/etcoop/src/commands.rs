@@ -26,9 +26,34 @@ pub fn run(
     if wall_time {
         res.summary.wall_time_s = Some(wall);
     }
-    // Outputs: each file renamed into place when complete; summary.json last (it marks a
-    // complete set); a trace.png (schedule.csv/.png) of an earlier run is removed when this
-    // one draws none.
+    write_run(out, &res, &c, plot)?;
+    let s = &res.summary;
+    note!(
+        "{}: {} samples, {} plant steps in {:.1} ms; max constraint residual {:.2e} m -> {}",
+        s.scenario,
+        s.samples,
+        s.plant_steps,
+        wall * 1e3,
+        s.max_constraint_residual_m,
+        out.display()
+    );
+    if s.diverged {
+        note!("{}", s.divergence_reason.clone().unwrap_or_default());
+        return Ok(ExitCode::from(3));
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Write a run's files into `out`: trace.csv, schedule.csv (runs with kernels), trace.png and
+/// schedule.png (with `plot`), summary.json. Each file is renamed into place when complete;
+/// summary.json last (it marks a complete set); a trace.png (schedule.csv/.png) of an earlier
+/// run is removed when this one draws none.
+pub fn write_run(
+    out: &Path,
+    res: &etcoop_sim::RunOutput,
+    c: &etcoop_scenario::Compiled,
+    plot: bool,
+) -> Result<()> {
     out::create_dir(out)?;
     out::write_with(&out.join("trace.csv"), |w| res.trace.write_csv(w))?;
     match &res.schedule {
@@ -48,21 +73,7 @@ pub fn run(
         out::remove_stale(out, &["trace.png", "schedule.png"])?;
     }
     out::write(&out.join("summary.json"), res.summary.to_json())?;
-    let s = &res.summary;
-    note!(
-        "{}: {} samples, {} plant steps in {:.1} ms; max constraint residual {:.2e} m -> {}",
-        s.scenario,
-        s.samples,
-        s.plant_steps,
-        wall * 1e3,
-        s.max_constraint_residual_m,
-        out.display()
-    );
-    if s.diverged {
-        note!("{}", s.divergence_reason.clone().unwrap_or_default());
-        return Ok(ExitCode::from(3));
-    }
-    Ok(ExitCode::SUCCESS)
+    Ok(())
 }
 
 /// Draw the standard trace figure (object pose, joint angles, wrenches, internal wrenches).

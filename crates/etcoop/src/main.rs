@@ -6,6 +6,7 @@ use std::process::ExitCode;
 
 mod commands;
 mod compare;
+mod deploy;
 mod out;
 mod plots;
 mod sweep;
@@ -115,6 +116,76 @@ enum Cmd {
         #[arg(long = "set", value_name = "KEY=VALUE")]
         sets: Vec<String>,
     },
+    /// Run the plant (with its actuator and sensors) as a UDP server for one `etcoop control`
+    /// program: writes the files of `etcoop run`, plus the deployment's counters in
+    /// summary.json. Exit 4 when the controller is lost or stops early. See docs/deploy.md.
+    ServePlant {
+        /// Built-in scenario name or TOML file (the controller must load the same).
+        scenario: String,
+        /// Address to listen on, e.g. `127.0.0.1:7400` (port 0: any free port, printed).
+        #[arg(long, value_name = "ADDR")]
+        listen: String,
+        /// Pre-shared key: a file of 64 hex digits, not accessible by group or others
+        /// (`etcoop keygen FILE` makes one).
+        #[arg(long, value_name = "FILE")]
+        key_file: PathBuf,
+        /// Advance one sample only after the controller's answer: the trace equals `etcoop run`
+        /// byte for byte. Default: real time (wall-clock pacing at the sample time).
+        #[arg(long)]
+        lockstep: bool,
+        /// Output directory (created if missing).
+        #[arg(long, default_value = "out/plant")]
+        out: PathBuf,
+        /// Scenario overrides, as for `run`.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        sets: Vec<String>,
+        /// Do not draw trace.png.
+        #[arg(long)]
+        no_plot: bool,
+        /// Leave every wall-clock figure (run time, latencies, pacing) out of summary.json.
+        #[arg(long)]
+        no_wall_time: bool,
+        /// Sending-side fault injection, e.g. `loss=0.2,delay=5ms,dup=0.05,reorder=0.05`
+        /// (also `jitter=`, `hold=`, `seed=`).
+        #[arg(long, value_name = "SPEC", default_value = "")]
+        impair: String,
+        /// Stop the run when the controller is silent this long, s.
+        #[arg(long, default_value_t = 5.0)]
+        timeout: f64,
+        /// Wait at most this long for a controller to connect, s.
+        #[arg(long, default_value_t = 600.0)]
+        wait: f64,
+    },
+    /// Run the controller node against an `etcoop serve-plant` (same scenario, same mode).
+    /// Exit 4 when the plant is lost, stops early or never answers. See docs/deploy.md.
+    Control {
+        /// Built-in scenario name or TOML file (the plant's).
+        scenario: String,
+        /// The plant's address, e.g. `127.0.0.1:7400`.
+        #[arg(long, value_name = "ADDR")]
+        connect: String,
+        /// Pre-shared key file (the plant's).
+        #[arg(long, value_name = "FILE")]
+        key_file: PathBuf,
+        /// Lockstep mode (must match the plant's): answer every sample, a hold when the trigger
+        /// sends nothing.
+        #[arg(long)]
+        lockstep: bool,
+        /// Scenario overrides (the plant's).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        sets: Vec<String>,
+        /// Sending-side fault injection, as for `serve-plant`.
+        #[arg(long, value_name = "SPEC", default_value = "")]
+        impair: String,
+        /// Give up when the plant is silent this long (or does not answer), s.
+        #[arg(long, default_value_t = 5.0)]
+        timeout: f64,
+    },
+    /// Write a new random pre-shared key file (64 hex digits, mode 0600; never overwrites).
+    Keygen {
+        /// The file to create.
+        file: PathBuf,
+    },
     /// List the built-in scenarios, or print one as a commented TOML file to start from.
     Scenarios {
         /// Print the built-in scenario NAME (its TOML source, with comments) on stdout, e.g.
@@ -126,7 +197,8 @@ enum Cmd {
 
 /// Exit codes (docs/cli.md): 0 success, 1 an output could not be written, 2 bad input or
 /// configuration (found before any run starts or any file is written), 3 a run diverged
-/// physically, 130 a sweep interrupted by Ctrl-C.
+/// physically, 4 a deployment's peer lost or stopped early, 130 interrupted by Ctrl-C (a sweep,
+/// a deployment).
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match dispatch(cli) {
@@ -216,6 +288,53 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
             })
         }
         Cmd::Compare { base, out, sets } => compare::command(&base, &out, &sets),
+        Cmd::ServePlant {
+            scenario,
+            listen,
+            key_file,
+            lockstep,
+            out,
+            sets,
+            no_plot,
+            no_wall_time,
+            impair,
+            timeout,
+            wait,
+        } => deploy::serve(
+            deploy::Common {
+                scenario,
+                sets,
+                key_file,
+                lockstep,
+                impair,
+                timeout,
+            },
+            &listen,
+            &out,
+            !no_plot,
+            !no_wall_time,
+            wait,
+        ),
+        Cmd::Control {
+            scenario,
+            connect,
+            key_file,
+            lockstep,
+            sets,
+            impair,
+            timeout,
+        } => deploy::control_cmd(
+            deploy::Common {
+                scenario,
+                sets,
+                key_file,
+                lockstep,
+                impair,
+                timeout,
+            },
+            &connect,
+        ),
+        Cmd::Keygen { file } => deploy::keygen(&file),
         Cmd::Scenarios { print: None } => {
             let mut text = String::new();
             for (name, desc, _) in etcoop_scenario::builtins::BUILTINS {

@@ -507,6 +507,7 @@ impl<C: ControllerPort> Simulation<C> {
             sensor_frames: comm.sensor_frames,
             sensor_applied: comm.sensor_applied,
             sensor_payload_bits: comm.sensor_payload_bits,
+            extra: Default::default(),
         });
         let mut net = serde_json::to_value(stats).unwrap_or(serde_json::Value::Null);
         if let serde_json::Value::Object(o) = &mut net {
