@@ -12,7 +12,7 @@
 //! - [`key`]: the pre-shared key file;
 //! - [`impair`]: seeded sending-side fault injection;
 //! - [`endpoint`]: socket, session, counters;
-//! - [`plant`]: `etcoop serve-plant`; [`control`]: `etcoop control`.
+//! - [`plant`]: `etcoop serve-plant`; [`mod@control`]: `etcoop control`.
 //!
 //! Two modes: **lockstep** (the plant advances a sample only after the controller's answer,
 //! a torque frame or an authenticated hold: the trace equals `etcoop run` byte for byte) and

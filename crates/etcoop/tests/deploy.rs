@@ -235,6 +235,21 @@ fn lockstep_trace_equals_run_byte_for_byte() {
     }
 }
 
+#[test]
+fn lockstep_of_a_spatial_scenario_equals_run() {
+    let dir = scratch("spatial");
+    let sets = ["duration=0.3"];
+    let r = reference(&dir, "paper-3d", &sets);
+    let out = lockstep_pair(
+        &dir,
+        "paper-3d",
+        &["--set", sets[0]],
+        &["--set", sets[0]],
+        None,
+    );
+    assert_same_trace(&r, &out);
+}
+
 /// A man in the middle: forwards every datagram and, after the session is up and until the
 /// plant's End, injects with probability 1/2 after each forwarded one a replay (of any earlier
 /// datagram of that direction), a copy with one bit flipped, a truncated copy, or random bytes.
