@@ -141,6 +141,24 @@ fn reference(dir: &Path, scenario: &str, sets: &[&str]) -> PathBuf {
     out
 }
 
+/// `etcoop run` of `scenario` into `dir/ref` with its exit code (the files are written on 0 and 3).
+fn reference_with_code(dir: &Path, scenario: &str, sets: &[&str]) -> (PathBuf, i32) {
+    let out = dir.join("ref");
+    let mut a = vec![
+        "run",
+        scenario,
+        "--out",
+        out.to_str().unwrap(),
+        "--no-plot",
+        "--no-wall-time",
+    ];
+    for s in sets {
+        a.extend_from_slice(&["--set", s]);
+    }
+    let o = Command::new(BIN).args(&a).output().unwrap();
+    (out, o.status.code().unwrap_or(-1))
+}
+
 fn summary(dir: &Path) -> Value {
     serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
 }
@@ -248,6 +266,51 @@ fn lockstep_of_a_spatial_scenario_equals_run() {
         None,
     );
     assert_same_trace(&r, &out);
+}
+
+#[test]
+fn a_diverging_lockstep_run_exits_as_run_does_with_the_same_partial_trace() {
+    // A joint-speed limit the paper's transient exceeds: `etcoop run` reports the divergence
+    // (exit 3, files written); the pair must do the same, on both sides, with the same trace.
+    let dir = scratch("diverge");
+    let sets = ["plant.max_joint_speed=1"];
+    let (r, rc) = reference_with_code(&dir, "paper", &sets);
+    assert_eq!(rc, 3, "the reference run should diverge with {sets:?}");
+    let k = key(&dir);
+    let out = dir.join("plant");
+    let (mut p, addr) = plant(&[
+        "paper",
+        "--key-file",
+        k.to_str().unwrap(),
+        "--lockstep",
+        "--out",
+        out.to_str().unwrap(),
+        "--no-plot",
+        "--no-wall-time",
+        "--set",
+        sets[0],
+    ]);
+    let mut c = controller(
+        addr,
+        &[
+            "paper",
+            "--key-file",
+            k.to_str().unwrap(),
+            "--lockstep",
+            "--set",
+            sets[0],
+        ],
+    );
+    let (cc, pc) = (c.wait(60), p.wait(60));
+    assert_eq!((pc, cc), (rc, rc), "{}\n{}", p.stderr(), c.stderr());
+    let x = std::fs::read(r.join("trace.csv")).unwrap();
+    let y = std::fs::read(out.join("trace.csv")).unwrap();
+    assert!(x == y, "partial trace.csv differs");
+    let (s, rs) = (summary(&out), summary(&r));
+    assert_eq!(s["diverged"], true);
+    assert_eq!(s["divergence_reason"], rs["divergence_reason"]);
+    assert_eq!(s["samples"], rs["samples"]);
+    assert_eq!(s["deployment"]["outcome"], "diverged");
 }
 
 /// A man in the middle: forwards every datagram and, after the session is up and until the
@@ -480,7 +543,10 @@ fn real_time_under_40_percent_loss_stays_stable_and_sends_only_the_triggers_fram
     let s = summary(&out);
     eprintln!("{}", p.stderr());
     assert_eq!(s["diverged"], false);
-    assert_eq!(u(&s, "/samples"), 401);
+    // As many samples as `etcoop run` of the same scenario (computed here, not stored).
+    let r = reference(&dir, "paper", &["duration=4"]);
+    let samples = u(&summary(&r), "/samples");
+    assert_eq!(u(&s, "/samples"), samples);
     let e = s["metrics"]["max_error_after_window"].as_array().unwrap();
     eprintln!("max error after 2 s under loss 0.4 (real time): {e:?}");
     let e: Vec<f64> = e.iter().map(|v| v.as_f64().unwrap()).collect();
@@ -516,7 +582,7 @@ fn real_time_under_40_percent_loss_stays_stable_and_sends_only_the_triggers_fram
     ] {
         assert!(u(d, &format!("/plant/{k}/count")) > 0, "{k}");
     }
-    assert_eq!(u(d, "/plant/pacing_lateness/count"), 400);
+    assert_eq!(u(d, "/plant/pacing_lateness/count"), samples - 1);
     assert!(
         d["plant"]["latency_controller_to_plant"]["p99_s"]
             .as_f64()
@@ -686,7 +752,7 @@ fn mismatched_scenario_wrong_key_and_loose_key_file_are_refused() {
             ks,
             "--lockstep",
             "--set",
-            "trigger.xi=0.2",
+            "duration=5",
         ])
         .args(["--connect", &addr.to_string()])
         .output()
