@@ -56,3 +56,12 @@ def read_summary(path: Path) -> dict:
 @pytest.fixture(scope="session")
 def repo() -> Path:
     return REPO
+
+
+def n_evaluations(name: str) -> int:
+    """Trigger evaluations of a full run of a built-in: duration / sample_time (read from the
+    scenario, since the built-ins' parameters may change)."""
+    import etcoop
+
+    sc = etcoop.load(name)
+    return round(sc["duration"] / sc["sample_time"])

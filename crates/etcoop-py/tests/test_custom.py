@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 import etcoop
+from conftest import n_evaluations
 
 
 class ObjectPD:
@@ -45,7 +46,7 @@ def test_python_pd_on_the_object_tracks_the_lemniscate():
     s = r.summary
     assert not r.diverged, s["divergence_reason"]
     assert s["controller"] == "python-object-pd"
-    assert pd.calls == s["communication"]["evaluations"] == 628
+    assert pd.calls == s["communication"]["evaluations"] == n_evaluations("paper")
     e_max = s["metrics"]["max_error_after_window"]
     # Tracks: after the 2 s transient the position error stays below 1 cm and the orientation
     # error below 0.05 rad (measured: 5.1 mm, 0.2 mm, 0.018 rad; a PD keeps an offset under
@@ -93,10 +94,10 @@ def test_python_trigger_decisions_are_counted():
     assert not r.diverged, r.summary["divergence_reason"]
     c = r.summary["communication"]
     assert c["trigger"] == "python-threshold"
-    assert trig.k == c["evaluations"] == 628
+    assert trig.k == c["evaluations"] == n_evaluations("paper")
     assert c["transmissions"] == trig.fired == trig.sent_calls
     assert int(r.trace["sent"].sum()) == c["transmissions"]
-    assert 20 < c["transmissions"] < 628
+    assert 20 < c["transmissions"] < n_evaluations("paper")
     assert trig.saw_signals
     # The same rule built in gives the same run, bit for bit.
     b = etcoop.run("paper", set={"trigger": {"kind": "fixed", "m": 1.0}}, wall_time=False)

@@ -7,6 +7,8 @@ import sys
 
 import pytest
 
+from conftest import n_evaluations
+
 
 def run_example(repo, name, *args, timeout=600):
     p = subprocess.run([sys.executable, str(repo / "examples" / "python" / name), *args],
@@ -18,9 +20,10 @@ def run_example(repo, name, *args, timeout=600):
 def test_paper_figure(repo, tmp_path):
     out = run_example(repo, "paper_figure.py", "--out", str(tmp_path))
     rows = {r["run"]: r for r in json.loads((tmp_path / "case1.json").read_text())}
-    # The event-triggered law sends fewer frames than the time-triggered ones (N_TT = 628).
-    assert rows["TT-AB"]["transmissions"] == rows["TT-AUAB"]["transmissions"] == 628
-    assert rows["proposed (ET)"]["transmissions"] < 628
+    # The event-triggered law sends fewer frames than the time-triggered ones (one per sample).
+    n_tt = n_evaluations("paper")
+    assert rows["TT-AB"]["transmissions"] == rows["TT-AUAB"]["transmissions"] == n_tt
+    assert rows["proposed (ET)"]["transmissions"] < n_tt
     try:
         import matplotlib  # noqa: F401
     except ImportError:

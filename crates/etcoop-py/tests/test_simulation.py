@@ -7,9 +7,13 @@ import pytest
 import etcoop
 
 
+# The step counts and instants below assume this timing (pinned: the built-in may change).
+PIN = {"sample_time": 0.01, "duration": 6.28}
+
+
 def test_stepping_in_pieces_equals_one_run():
-    a = etcoop.run("paper", wall_time=False)
-    sim = etcoop.Simulation("paper")
+    a = etcoop.run("paper", set=PIN, wall_time=False)
+    sim = etcoop.Simulation("paper", set=PIN)
     assert sim.status == "running" and sim.steps_done == 0
     assert sim.total_steps == 629
     assert sim.step() == "running"
@@ -29,7 +33,7 @@ def test_stepping_in_pieces_equals_one_run():
 
 
 def test_state_access_matches_the_trace():
-    sim = etcoop.Simulation("paper")
+    sim = etcoop.Simulation("paper", set=PIN)
     sim.run_until(0.5)
     sim.step()  # records the row of t = 0.5 and integrates to 0.51
     t = sim.trace
