@@ -1,10 +1,14 @@
 //! Multi-panel line figures: time series, sample-and-hold signals, scatter points, x–z paths.
 //!
 //! A figure is a grid of `rows × cols` panels under one title. Each panel auto-ranges over the
-//! finite points of all its series (2 % margin in x, 5 % in y), breaks lines at non-finite
-//! points, decimates to the pixel grid (see [`crate::decimate`]), and shows a legend when it has
-//! more than one series. An `equal_aspect` panel uses the same scale on both axes (for paths in
-//! the x–z plane). A panel without any finite point is drawn empty with "no data".
+//! finite points of all its series (2 % margin in x, 5 % in y; a panel may fix its x range),
+//! breaks lines at non-finite points, decimates to the pixel grid (see [`crate::decimate`]), and
+//! shows a legend when it has more than one series and [`Panel::legend`] is on (switch it off on
+//! all but one panel of a figure whose panels share their series: one legend per figure).
+//! Series are drawn last to first, so the first series (the subject of the figure) lies on top
+//! of the others; colours follow the series order. An `equal_aspect` panel uses the same scale
+//! on both axes (for paths in the x–z plane). A panel without any finite point is drawn empty
+//! with "no data".
 
 use std::path::Path;
 
@@ -30,6 +34,9 @@ pub enum Style {
     Points,
     /// A dashed line (references, bounds).
     Dashed,
+    /// A marker at each point with a vertical bar from `lo[i]` to `hi[i]` (confidence
+    /// intervals), no line between points.
+    ErrorBars,
 }
 
 /// One data series of a panel. `x` and `y` must have the same length; non-finite points are
@@ -44,6 +51,10 @@ pub struct Series<'a> {
     pub y: &'a [f64],
     /// How to draw it.
     pub style: Style,
+    /// Lower ends of the error bars ([`Style::ErrorBars`]; empty otherwise).
+    pub lo: &'a [f64],
+    /// Upper ends of the error bars.
+    pub hi: &'a [f64],
 }
 
 impl<'a> Series<'a> {
@@ -54,6 +65,26 @@ impl<'a> Series<'a> {
             x,
             y,
             style,
+            lo: &[],
+            hi: &[],
+        }
+    }
+
+    /// Points `y` with error bars from `lo` to `hi` ([`Style::ErrorBars`]).
+    pub fn error_bars(
+        label: impl Into<String>,
+        x: &'a [f64],
+        y: &'a [f64],
+        lo: &'a [f64],
+        hi: &'a [f64],
+    ) -> Self {
+        Series {
+            label: label.into(),
+            x,
+            y,
+            style: Style::ErrorBars,
+            lo,
+            hi,
         }
     }
 
@@ -76,6 +107,10 @@ pub struct Panel<'a> {
     pub series: Vec<Series<'a>>,
     /// Same scale on both axes (paths in the x–z plane).
     pub equal_aspect: bool,
+    /// Show the legend (when there is more than one series). Default on.
+    pub legend: bool,
+    /// Fixed x range (default: auto from the data).
+    pub x_range: Option<(f64, f64)>,
 }
 
 impl<'a> Panel<'a> {
@@ -91,6 +126,8 @@ impl<'a> Panel<'a> {
             y_label: y_label.into(),
             series: Vec::new(),
             equal_aspect: false,
+            legend: true,
+            x_range: None,
         }
     }
 
@@ -103,6 +140,18 @@ impl<'a> Panel<'a> {
     /// Sets [`Panel::equal_aspect`].
     pub fn equal_aspect(mut self, on: bool) -> Self {
         self.equal_aspect = on;
+        self
+    }
+
+    /// Sets [`Panel::legend`].
+    pub fn legend(mut self, on: bool) -> Self {
+        self.legend = on;
+        self
+    }
+
+    /// Sets [`Panel::x_range`]: only points with `lo ≤ x ≤ hi` are drawn and ranged.
+    pub fn x_range(mut self, lo: f64, hi: f64) -> Self {
+        self.x_range = Some((lo, hi));
         self
     }
 }
@@ -138,6 +187,21 @@ pub fn figure(
     }
     for (p, panel) in panels.iter().enumerate() {
         for s in &panel.series {
+            let bars = s.style == Style::ErrorBars;
+            if bars && (s.lo.len() != s.x.len() || s.hi.len() != s.x.len()) {
+                return Err(invalid(
+                    path,
+                    format!(
+                        "panel {} (\"{}\"), series \"{}\": {} points but {} lower and {} upper bar ends",
+                        p + 1,
+                        panel.title,
+                        s.label,
+                        s.x.len(),
+                        s.lo.len(),
+                        s.hi.len()
+                    ),
+                ));
+            }
             if s.x.len() != s.y.len() {
                 return Err(invalid(
                     path,
@@ -213,14 +277,41 @@ fn prepare(style: Style, runs: &[Vec<Pt>], map: &PixelMap) -> Vec<Vec<Pt>> {
     match style {
         Style::Line | Style::Dashed => runs.iter().map(|r| decimate_line(r, map)).collect(),
         Style::Step => runs.iter().map(|r| decimate_line(&steps(r), map)).collect(),
-        Style::Points => vec![decimate_points(&runs.concat(), map)],
+        Style::Points | Style::ErrorBars => vec![decimate_points(&runs.concat(), map)],
     }
+}
+
+/// The finite points of a series inside the panel's x range, as runs (error bars: the point
+/// and both bar ends, so that they are ranged too).
+fn series_runs(s: &Series<'_>, xr: Option<(f64, f64)>) -> Vec<Vec<Pt>> {
+    let inside = |x: f64| xr.is_none_or(|(a, b)| x >= a && x <= b);
+    let keep = |run: Vec<Pt>| -> Vec<Pt> { run.into_iter().filter(|p| inside(p.0)).collect() };
+    let mut runs: Vec<Vec<Pt>> = finite_runs(s.x, s.y)
+        .into_iter()
+        .map(keep)
+        .filter(|r| !r.is_empty())
+        .collect();
+    if s.style == Style::ErrorBars {
+        for ends in [s.lo, s.hi] {
+            runs.extend(
+                finite_runs(s.x, ends)
+                    .into_iter()
+                    .map(keep)
+                    .filter(|r| !r.is_empty()),
+            );
+        }
+    }
+    runs
 }
 
 /// Draws one panel into `cell`.
 fn draw_panel(cell: &Area<'_>, panel: &Panel<'_>, theme: &Theme) -> Result<(), Failure> {
     let area = frame::caption(cell, &panel.title, theme.caption)?;
-    let runs: Vec<Vec<Vec<Pt>>> = panel.series.iter().map(|s| finite_runs(s.x, s.y)).collect();
+    let runs: Vec<Vec<Vec<Pt>>> = panel
+        .series
+        .iter()
+        .map(|s| series_runs(s, panel.x_range))
+        .collect();
     let all = || runs.iter().flatten().flatten();
     let ranges = finite_range(all().map(|p| p.0)).zip(finite_range(all().map(|p| p.1)));
     let labels = Labels {
@@ -233,19 +324,20 @@ fn draw_panel(cell: &Area<'_>, panel: &Panel<'_>, theme: &Theme) -> Result<(), F
         let chart = frame::build(&area, &x, &y, labels, theme)?;
         return frame::no_data(&chart, theme);
     };
-    let (xr, yr) = (padded(xr, 0.02), padded(yr, 0.05));
+    let xr = panel.x_range.unwrap_or(padded(xr, 0.02));
+    let yr = padded(yr, 0.05);
     let (mut x, mut y) = panel_axes(&area, xr, yr, panel.equal_aspect, labels, theme)?;
 
     // Legend: inside if a corner is free, else in a strip above the chart.
     let mut legend = Legend::default();
     let mut chart_area = area.clone();
-    if panel.series.len() > 1 {
+    if panel.series.len() > 1 && panel.legend {
         for (i, s) in panel.series.iter().enumerate() {
             let c = colour(i);
             let swatch = match s.style {
                 Style::Line | Style::Step => Swatch::Line(c, theme.line),
                 Style::Dashed => Swatch::Dashed(c, theme.line),
-                Style::Points => Swatch::Marker(c),
+                Style::Points | Style::ErrorBars => Swatch::Marker(c),
             };
             legend.push(swatch, &s.label);
         }
@@ -284,12 +376,41 @@ fn draw_series(
     theme: &Theme,
 ) -> Result<(), Failure> {
     let map = PixelMap::of(chart, x, y);
-    for (i, (s, r)) in panel.series.iter().zip(runs).enumerate() {
+    // Last to first: the first series ends on top.
+    for (i, (s, r)) in panel.series.iter().zip(runs).enumerate().rev() {
         let c = colour(i);
-        let drawn = prepare(s.style, r, &map);
+        let inside = |v: f64| panel.x_range.is_none_or(|(a, b)| v >= a && v <= b);
+        let drawn = if s.style == Style::ErrorBars {
+            let pts: Vec<Pt> = (0..s.x.len())
+                .filter(|&k| s.x[k].is_finite() && s.y[k].is_finite() && inside(s.x[k]))
+                .map(|k| (s.x[k], s.y[k]))
+                .collect();
+            vec![decimate_points(&pts, &map)]
+        } else {
+            prepare(s.style, r, &map)
+        };
         match s.style {
             Style::Line | Style::Step => frame::draw_lines(chart, &drawn, c, theme.line, false)?,
             Style::Dashed => frame::draw_lines(chart, &drawn, c, theme.line, true)?,
+            Style::ErrorBars => {
+                let bars: Vec<Vec<Pt>> = (0..s.x.len())
+                    .filter(|&k| {
+                        inside(s.x[k])
+                            && s.x[k].is_finite()
+                            && s.lo[k].is_finite()
+                            && s.hi[k].is_finite()
+                    })
+                    .map(|k| vec![(s.x[k], s.lo[k]), (s.x[k], s.hi[k])])
+                    .collect();
+                frame::draw_lines(chart, &bars, c, theme.line, false)?;
+                let radius = (theme.line + 2) as i32;
+                chart.draw_series(
+                    drawn
+                        .into_iter()
+                        .flatten()
+                        .map(|p| Circle::new(p, radius, c.filled())),
+                )?;
+            }
             Style::Points => {
                 let radius = (theme.line + 1) as i32;
                 chart.draw_series(

@@ -15,7 +15,8 @@ use crate::axes::Axis;
 use crate::canvas::{Area, Failure, Theme};
 
 /// The chart type every figure draws on: both axes `f64` with explicit ticks.
-pub(crate) type Chart<'a, 'b> = ChartContext<'a, BitMapBackend<'b>, Cartesian2d<Ticked, Ticked>>;
+pub(crate) type Chart<'a, 'b> =
+    ChartContext<'a, crate::canvas::Backend<'b>, Cartesian2d<Ticked, Ticked>>;
 
 /// A linear `f64` coordinate whose key points (ticks, grid lines) are given, not computed.
 #[derive(Debug, Clone)]

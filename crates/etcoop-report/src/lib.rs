@@ -1,4 +1,4 @@
-//! # etcoop-report — figures (PNG) and tables (Markdown) from plain data
+//! # etcoop-report — figures (PNG, SVG) and tables (Markdown) from plain data
 //!
 //! This crate only *reads* data: it takes slices (time series from a trace, metrics computed
 //! from it) and draws them. It never runs a simulation.
@@ -16,7 +16,8 @@
 //! | [`markdown_table`] | a pipe table from already formatted cells |
 //! | [`fmt_num`] | compact number formatting with `sig` significant digits, scientific when very small/large |
 //!
-//! Every figure function writes one PNG and returns `Result<(), ReportError>`; every
+//! Every figure function writes one image — SVG when the path ends in `.svg`, PNG otherwise —
+//! and returns `Result<(), ReportError>`; every
 //! [`ReportError`] names the output path. Input is validated before anything is drawn (lengths
 //! that do not match, zero bins, a grid too small, an image side outside 64..=16384 px).
 //!
@@ -28,11 +29,12 @@
 //! * **Fast on long traces.** Lines are decimated per pixel column to the first, lowest,
 //!   highest and last point of each column, which is exact at pixel resolution (spikes such as
 //!   chattering stay visible); 100 000 points per series render in milliseconds.
-//! * **Deterministic.** The same input gives byte-identical PNGs: the font is embedded, nothing
-//!   depends on the system, the PNG holds no timestamp.
+//! * **Deterministic.** The same input gives byte-identical PNGs and SVGs: the font is embedded,
+//!   nothing depends on the system, the PNG holds no timestamp.
 //! * **Self-contained.** Pure Rust: plotters' bitmap backend, text through `ab_glyph` with the
 //!   embedded DejaVu Sans (Bitstream Vera licence, `assets/DejaVuSans-LICENSE.txt`), PNG through
-//!   the `png` crate. No fontconfig, no freetype, no system library.
+//!   the `png` crate, SVG through plotters' SVG backend. No fontconfig, no freetype, no system
+//!   library.
 //! * **Readable.** Okabe–Ito colour-blind-safe [`PALETTE`] (series `i` → colour `i mod 8`),
 //!   legends when a chart has more than one series (placed in the emptiest corner), font sizes
 //!   tuned for 1200 × 800 px and scaled with the image size.

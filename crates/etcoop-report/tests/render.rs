@@ -404,3 +404,55 @@ fn schedule_plot_rows_and_awkward() {
         &p,
     );
 }
+
+/// A `.svg` path gives an SVG document of the requested size (deterministic, with the figure's
+/// text and one path per line series), error bars are drawn and ranged, a panel can drop its
+/// legend and fix its x range, and mismatched bar lengths are rejected naming the path.
+#[test]
+fn svg_output_error_bars_and_panel_options() {
+    let dir = scratch("svg");
+    let x = [0.0, 0.2, 0.4, 0.6];
+    let y = [0.0, 0.1, 0.5, 1.0];
+    let lo = [0.0, 0.02, 0.3, 0.85];
+    let hi = [0.15, 0.3, 0.7, 1.0];
+    let t: Vec<f64> = (0..200).map(|i| i as f64 * 0.01).collect();
+    let s: Vec<f64> = t.iter().map(|t| (5.0 * t).sin()).collect();
+    let c: Vec<f64> = t.iter().map(|t| (5.0 * t).cos()).collect();
+    let panels = || {
+        vec![
+            Panel::new("fraction with Wilson interval", "p", "fraction")
+                .with(Series::error_bars("unstable", &x, &y, &lo, &hi)),
+            Panel::new("zoom", "t [s]", "y")
+                .with(Series::line("sin", &t, &s))
+                .with(Series::line("cos", &t, &c))
+                .legend(false)
+                .x_range(1.0, 2.0),
+        ]
+    };
+    for ext in ["svg", "png"] {
+        let a = dir.join(format!("a.{ext}"));
+        let b = dir.join(format!("b.{ext}"));
+        figure(&a, "SVG test", &panels(), 1, 2, (900, 400)).unwrap();
+        figure(&b, "SVG test", &panels(), 1, 2, (900, 400)).unwrap();
+        same_bytes(&a, &b);
+    }
+    let svg = std::fs::read_to_string(dir.join("a.svg")).unwrap();
+    assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
+    assert!(svg.contains(r#"width="900""#) && svg.contains(r#"height="400""#));
+    assert!(svg.contains("SVG test") && svg.contains("fraction with Wilson interval"));
+    assert!(svg.contains("<circle"), "error-bar markers");
+    assert_eq!(png_size(&dir.join("a.png")), (900, 400));
+    let bad = dir.join("bad.svg");
+    let short = [0.0, 0.1];
+    expect_invalid(
+        figure(
+            &bad,
+            "t",
+            &[Panel::new("p", "x", "y").with(Series::error_bars("e", &x, &y, &short, &hi))],
+            1,
+            1,
+            (400, 300),
+        ),
+        &bad,
+    );
+}

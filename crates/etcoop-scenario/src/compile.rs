@@ -1,14 +1,17 @@
 //! Spec → runnable scenario. All validation happens here, once (style.md §2).
 use crate::error::ScenarioError;
+use crate::spec::BeliefSpec;
 use crate::spec::{ControllerSpec, Evaluation, ScenarioSpec, TriggerSpec};
 pub use crate::validate::{field, finite, gains, non_negative, positive, unit_open};
 use crate::validate::{MAX_ARMS, MAX_INTERFERER_DECISIONS, MAX_PLANT_STEPS, MAX_SAMPLES};
 use etcoop_model::{ArmModel, Grasp, Link, ModelError, ObjectModel, SystemModel};
+use etcoop_sim::controllers::adaptation::AdaptationParams;
 use etcoop_sim::controllers::adaptive_backstepping::{
-    Backstepping, BacksteppingParams, InitialEstimate, RegressorKind, Variant,
+    Backstepping, BacksteppingParams, InitialEstimate, Variant,
 };
 use etcoop_sim::controllers::gravity_compensation::GravityCompensation;
 use etcoop_sim::controllers::passive::Passive;
+use etcoop_sim::controllers::regressor::{RegressorKind, RegressorTerms};
 use etcoop_sim::controllers::Controller;
 use etcoop_sim::disturbance::Disturbance;
 use etcoop_sim::plant::{DivergenceLimits, Plant};
@@ -231,6 +234,8 @@ pub fn compile(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
     non_negative("plant.min_sigma", limits.min_sigma)?;
     check_initial_speed(&model, &spec, &limits)?;
     check_controller(&spec.controller)?;
+    check_belief(&spec.belief)?;
+    check_harmonics(&spec)?;
     let force = match &spec.controller {
         ControllerSpec::Ab(p) | ControllerSpec::Auab(p) | ControllerSpec::Proposed(p) => {
             Some(&p.force)
@@ -443,6 +448,84 @@ fn check_force(
     }
 }
 
+/// Largest number of harmonics of the disturbance regressor.
+pub const MAX_HARMONICS: usize = 16;
+
+fn check_adaptation(a: &AdaptationParams) -> Result<(), ScenarioError> {
+    for (n, v) in [
+        ("adaptation.gain", a.gain),
+        ("adaptation.physical", a.physical),
+        ("adaptation.friction", a.friction),
+        ("adaptation.disturbance", a.disturbance),
+        ("adaptation.bound", a.bound),
+        ("adaptation.disturbance_max", a.disturbance_max),
+        ("adaptation.prediction", a.prediction),
+        ("adaptation.memory", a.memory),
+    ] {
+        gains(n, &[v], false)?;
+    }
+    gains("adaptation.payload_max", &a.payload_max, false)?;
+    gains("adaptation.friction_max", &a.friction_max, false)
+}
+
+fn check_terms(t: &RegressorTerms) -> Result<(), ScenarioError> {
+    if t.harmonics > MAX_HARMONICS {
+        return Err(field(
+            "controller.regressor_terms.harmonics",
+            format!("at most {MAX_HARMONICS}, got {}", t.harmonics),
+        ));
+    }
+    if let Some(f) = t.frequency {
+        positive("controller.regressor_terms.frequency", f)?;
+    }
+    Ok(())
+}
+
+/// Harmonics need a fundamental frequency: the controller's own or a periodic reference's.
+fn check_harmonics(spec: &ScenarioSpec) -> Result<(), ScenarioError> {
+    let terms = match &spec.controller {
+        ControllerSpec::Ab(p) | ControllerSpec::Auab(p) | ControllerSpec::Proposed(p)
+            if p.regressor == RegressorKind::Cooperative =>
+        {
+            &p.regressor_terms
+        }
+        ControllerSpec::EtAc(p) => &p.regressor_terms,
+        _ => return Ok(()),
+    };
+    if terms.harmonics > 0 && terms.frequency.is_none() && reference_frequency(spec).is_none() {
+        return Err(field(
+            "controller.regressor_terms.harmonics",
+            format!(
+                "{} harmonics need controller.regressor_terms.frequency or a periodic reference (lemniscate)",
+                terms.harmonics
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// The fundamental frequency of the scenario's reference, rad/s (`None`: not periodic).
+fn reference_frequency(spec: &ScenarioSpec) -> Option<f64> {
+    match &spec.reference {
+        Some(Trajectory::Lemniscate { rate, .. }) if *rate != 0.0 => Some(rate.abs()),
+        _ => None,
+    }
+}
+
+fn check_belief(b: &BeliefSpec) -> Result<(), ScenarioError> {
+    for (n, v) in [
+        ("belief.link_mass", b.link_mass),
+        ("belief.link_inertia", b.link_inertia),
+        ("belief.rotor_inertia", b.rotor_inertia),
+        ("belief.object_mass", b.object_mass),
+        ("belief.object_inertia", b.object_inertia),
+        ("belief.friction", b.friction),
+    ] {
+        non_negative(n, v)?;
+    }
+    Ok(())
+}
+
 fn check_backstepping(p: &BacksteppingParams) -> Result<(), ScenarioError> {
     gains("c1", &p.c1, false)?;
     gains("c2", &p.c2, true)?;
@@ -450,12 +533,12 @@ fn check_backstepping(p: &BacksteppingParams) -> Result<(), ScenarioError> {
         ("c3", p.c3),
         ("kappa", p.kappa),
         ("damping_max", p.damping_max),
-        ("adaptation.gain", p.adaptation.gain),
-        ("adaptation.bound", p.adaptation.bound),
         ("phi_norm_scale", p.phi_norm_scale),
     ] {
         gains(n, &[v], false)?;
     }
+    check_adaptation(&p.adaptation)?;
+    check_terms(&p.regressor_terms)?;
     gains("delta", &[p.delta], true)?;
     check_force(&p.force)?;
     if let Some(sr) = &p.sr_inverse {
@@ -487,8 +570,8 @@ fn check_smc(p: &etcoop_sim::controllers::et_smc::EtSmcParams) -> Result<(), Sce
 fn check_ac(p: &etcoop_sim::controllers::et_ac::EtAcParams) -> Result<(), ScenarioError> {
     gains("lambda", &p.lambda, false)?;
     gains("k", &p.k, true)?;
-    gains("gamma", &[p.gamma], false)?;
-    gains("bound", &[p.bound], false)?;
+    check_adaptation(&p.adaptation)?;
+    check_terms(&p.regressor_terms)?;
     check_force(&p.force)?;
     if let Some(sr) = &p.sr_inverse {
         crate::validate::sr_inverse("controller.sr_inverse", sr)?;
@@ -582,21 +665,24 @@ fn check_controller(c: &ControllerSpec) -> Result<(), ScenarioError> {
     }
 }
 
-/// The controller's belief of the system: masses and inertias (links, rotors, object) scaled by
-/// `1 + model_error`; geometry exact.
-pub fn belief(model: &SystemModel, model_error: f64) -> SystemModel {
+/// The controller's belief of the system: the plant's masses, inertias and friction scaled by
+/// the `[belief]` factors and then by `1 + model_error` (masses and inertias; the controller's
+/// own extra error); geometry and the friction's regularisation exact.
+pub fn belief(model: &SystemModel, b: &BeliefSpec, model_error: f64) -> SystemModel {
     let s = 1.0 + model_error;
-    let mut b = model.clone();
-    for a in &mut b.arms {
+    let mut m = model.clone();
+    for a in &mut m.arms {
         for l in &mut a.links {
-            l.mass *= s;
-            l.inertia *= s;
-            l.rotor_inertia *= s;
+            l.mass *= b.link_mass * s;
+            l.inertia *= b.link_inertia * s;
+            l.rotor_inertia *= b.rotor_inertia * s;
+            l.friction *= b.friction;
+            l.coulomb *= b.friction;
         }
     }
-    b.object.mass *= s;
-    b.object.inertia *= s;
-    b
+    m.object.mass *= b.object_mass * s;
+    m.object.inertia *= b.object_inertia * s;
+    m
 }
 
 impl Compiled {
@@ -639,33 +725,56 @@ impl Compiled {
         }
         match &self.spec.controller {
             ControllerSpec::None => Box::new(Passive),
-            ControllerSpec::GravityCompensation { model_error } => {
-                Box::new(GravityCompensation::new(belief(&self.model, *model_error)))
-            }
-            ControllerSpec::Ab(p) => Box::new(Backstepping::new(
-                Variant::Ab,
-                p.clone(),
-                belief(&self.model, p.model_error),
-            )),
-            ControllerSpec::Auab(p) => Box::new(Backstepping::new(
-                Variant::Auab,
-                p.clone(),
-                belief(&self.model, p.model_error),
-            )),
-            ControllerSpec::Proposed(p) => Box::new(Backstepping::new(
-                Variant::Proposed,
-                p.clone(),
-                belief(&self.model, p.model_error),
-            )),
+            ControllerSpec::GravityCompensation { model_error } => Box::new(
+                GravityCompensation::new(belief(&self.model, &self.spec.belief, *model_error)),
+            ),
+            ControllerSpec::Ab(p) => self.backstepping(Variant::Ab, p),
+            ControllerSpec::Auab(p) => self.backstepping(Variant::Auab, p),
+            ControllerSpec::Proposed(p) => self.backstepping(Variant::Proposed, p),
             ControllerSpec::EtSmc(p) => Box::new(etcoop_sim::controllers::et_smc::EtSmc::new(
                 p.clone(),
-                belief(&self.model, p.model_error),
+                belief(&self.model, &self.spec.belief, p.model_error),
             )),
-            ControllerSpec::EtAc(p) => Box::new(etcoop_sim::controllers::et_ac::EtAc::new(
-                p.clone(),
-                belief(&self.model, p.model_error),
-            )),
+            ControllerSpec::EtAc(p) => {
+                let mut p = p.clone();
+                p.regressor_terms = self.terms(&p.regressor_terms);
+                let b = belief(&self.model, &self.spec.belief, p.model_error);
+                Box::new(etcoop_sim::controllers::et_ac::EtAc::new(p, b))
+            }
         }
+    }
+
+    /// The regressor terms with the harmonics' frequency filled in from the reference.
+    pub fn terms(&self, t: &RegressorTerms) -> RegressorTerms {
+        let mut t = t.clone();
+        if t.frequency.is_none() {
+            t.frequency = reference_frequency(&self.spec);
+        }
+        if t.frequency.is_none() {
+            t.harmonics = 0;
+        }
+        t
+    }
+
+    fn backstepping(&self, v: Variant, p: &BacksteppingParams) -> Box<dyn Controller> {
+        let mut p = p.clone();
+        p.regressor_terms = self.terms(&p.regressor_terms);
+        let b = belief(&self.model, &self.spec.belief, p.model_error);
+        Box::new(Backstepping::new(v, p, b))
+    }
+
+    /// The controller's belief model (after `[belief]` and the controller's `model_error`).
+    pub fn belief_model(&self) -> SystemModel {
+        let me = match &self.spec.controller {
+            ControllerSpec::Ab(p) | ControllerSpec::Auab(p) | ControllerSpec::Proposed(p) => {
+                p.model_error
+            }
+            ControllerSpec::EtSmc(p) => p.model_error,
+            ControllerSpec::EtAc(p) => p.model_error,
+            ControllerSpec::GravityCompensation { model_error } => *model_error,
+            ControllerSpec::None => 0.0,
+        };
+        belief(&self.model, &self.spec.belief, me)
     }
 
     /// A fresh trigger rule for this scenario.

@@ -65,6 +65,42 @@ pub struct ScenarioSpec {
     /// TrueTime-class node kernels (default: none, the sampled loop).
     #[serde(default)]
     pub kernels: Option<crate::kernels::KernelsSpec>,
+    /// What every model-based controller believes about the system (default: exact).
+    #[serde(default)]
+    pub belief: BeliefSpec,
+}
+
+/// The controllers' belief of the system, as factors on the plant's values (`[belief]`): every
+/// model-based controller (the backstepping family, ET-SMC, ET-AC, gravity compensation) takes
+/// its model from the same belief; geometry is exact.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct BeliefSpec {
+    /// Factor on every link mass.
+    pub link_mass: f64,
+    /// Factor on every link inertia about its centre of mass.
+    pub link_inertia: f64,
+    /// Factor on every rotor inertia.
+    pub rotor_inertia: f64,
+    /// Factor on the object's mass (0: the payload is unknown).
+    pub object_mass: f64,
+    /// Factor on the object's inertia.
+    pub object_inertia: f64,
+    /// Factor on the joints' viscous and Coulomb friction (0: unmodelled).
+    pub friction: f64,
+}
+
+impl Default for BeliefSpec {
+    fn default() -> Self {
+        BeliefSpec {
+            link_mass: 1.0,
+            link_inertia: 1.0,
+            rotor_inertia: 1.0,
+            object_mass: 1.0,
+            object_inertia: 1.0,
+            friction: 1.0,
+        }
+    }
 }
 
 fn default_trigger() -> TriggerSpec {

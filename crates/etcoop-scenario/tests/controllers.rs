@@ -11,7 +11,10 @@ fn err(sets: &[&str]) -> String {
 
 #[test]
 fn zero_initial_estimate_needs_a_band_that_contains_zero() {
-    let e = err(&["controller.initial_estimate=zero"]);
+    let e = err(&[
+        "controller.initial_estimate=zero",
+        "controller.adaptation.bound=0.5",
+    ]);
     assert!(
         e.contains("controller.adaptation.bound") && e.contains("got 0.5"),
         "{e}"

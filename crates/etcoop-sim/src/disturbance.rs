@@ -42,3 +42,56 @@ impl Disturbance {
         }
     }
 }
+
+impl Disturbance {
+    /// Fourier coefficients of `τ_d` on the basis `1, cos(hωt), sin(hωt)` (`h = 1 … H`): rows
+    /// `[bias, cos 1, sin 1, cos 2, sin 2, …]`, each Σn. Components at frequencies that are not
+    /// a multiple `hω` (`|hω − ν| ≤ 1e-9`) are left out: see [`Disturbance::in_span`].
+    pub fn fourier_coefficients(
+        &self,
+        dofs: &[usize],
+        omega: f64,
+        harmonics: usize,
+    ) -> Vec<Vec<f64>> {
+        let nj: usize = dofs.iter().sum();
+        let mut c = vec![vec![0.0; nj]; 1 + 2 * harmonics];
+        if let Disturbance::Paper { scale } = self {
+            // Per joint of an arm: (bias, [(ν, cos coeff, sin coeff)]).
+            type Term = (f64, f64, f64);
+            let prof: [(f64, [Term; 1]); 3] = [
+                (2.0, [(2.0, 1.0, 0.0)]),
+                (0.0, [(1.0, 1.0, 1.0)]),
+                (2.0, [(2.0, 0.0, 1.0)]),
+            ];
+            let mut o = 0;
+            for &n in dofs {
+                for (j, (bias, terms)) in prof.iter().enumerate().take(n) {
+                    c[0][o + j] = scale * bias;
+                    for &(nu, a, b) in terms {
+                        for h in 1..=harmonics {
+                            if (h as f64 * omega - nu).abs() <= 1e-9 {
+                                c[2 * h - 1][o + j] += scale * a;
+                                c[2 * h][o + j] += scale * b;
+                            }
+                        }
+                    }
+                }
+                o += n;
+            }
+        }
+        c
+    }
+
+    /// Whether `τ_d` lies exactly in the span of `1, cos(hωt), sin(hωt)`, `h = 1 … H`.
+    pub fn in_span(&self, omega: f64, harmonics: usize) -> bool {
+        match self {
+            Disturbance::None => true,
+            Disturbance::Paper { scale } => {
+                *scale == 0.0
+                    || [1.0, 2.0]
+                        .iter()
+                        .all(|nu| (1..=harmonics).any(|h| (h as f64 * omega - nu).abs() <= 1e-9))
+            }
+        }
+    }
+}

@@ -13,6 +13,7 @@ pub mod config;
 pub mod controllers;
 pub mod disturbance;
 pub mod error;
+pub mod identifiability;
 pub mod integrator;
 pub mod kernels;
 pub mod metrics;

@@ -1,7 +1,7 @@
 //! Metrics: pure functions of a [`Trace`] (style.md §10), the numbers of the paper's comparison.
 //! - IAV (paper Eq. 38): `IAV(x) = Σ_k |x(t_k)| dt` over all rows, for e_px, e_pz, e_φ and each
 //!   applied joint torque;
-//! - max |error| after a transient window `t ≥ t_w`;
+//! - max |error| and the IAV of the errors after a transient window `t ≥ t_w`;
 //! - RMS of the internal wrench error `F_I − F_Id` (force components, both arms) after `t_w`;
 //! - transmissions N (the sum of the `sent` column), `N_TT = T/dt`, bandwidth saving `1 − N/N_TT`,
 //!   bits per second `N·bits/T`;
@@ -38,6 +38,8 @@ pub struct Metrics {
     pub iav_torque: Vec<f64>,
     /// Max |e_px|, |e_pz|, |e_φ| after the window.
     pub max_error_after_window: [f64; 3],
+    /// IAV of (e_px, e_pz, e_φ) over the rows after the window, m·s, m·s, rad·s.
+    pub iav_error_after_window: [f64; 3],
     /// RMS of the internal force error after the window (force components), N.
     pub internal_force_rms_after_window: f64,
     /// RMS of the internal force error over the whole run, N.
@@ -108,6 +110,7 @@ pub fn compute(trace: &Trace, dt: f64, window: f64, bits: u32, hist_bins: usize)
                 m.iav_error[c] += row[*i].abs() * dt;
                 if t >= window - 1e-12 {
                     m.max_error_after_window[c] = m.max_error_after_window[c].max(row[*i].abs());
+                    m.iav_error_after_window[c] += row[*i].abs() * dt;
                 }
             }
         }

@@ -118,6 +118,7 @@ impl SensorSnapshot {
             xod: self.xod,
             wrench: &self.f,
             spatial: self.spatial,
+            tau_applied: &self.tau,
         }
     }
 

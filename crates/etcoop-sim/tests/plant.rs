@@ -33,6 +33,8 @@ fn gravity_compensation_holds_the_paper_object_still() {
         "paper",
         &sets(&[
             "disturbance.kind=none",
+            // The controller knows the plant exactly (the default belief does not know the payload).
+            "belief={}",
             "controller={ kind = \"gravity-compensation\" }",
             "trigger={ kind = \"tt\" }",
         ]),
@@ -57,6 +59,7 @@ fn gravity_compensation_holds_the_paper_object_still() {
             xod,
             wrench: &wrench0,
             spatial: None,
+            tau_applied: &[],
         };
         ctrl.update(&m, None, &mut xc, 0.01, &mut tau).unwrap();
     }
@@ -99,14 +102,26 @@ fn kinetic_energy_is_conserved_without_gravity_and_torque() {
             // (σ_min(J) < 1e-3, the default guard); the closed-chain solve stays well-posed there
             // because the object's inertia keeps the constraint system positive definite.
             "plant.min_sigma=1e-9",
+            // Conservative chain: no joint friction.
+            "arms.0.links.0.friction=0",
+            "arms.0.links.1.friction=0",
+            "arms.0.links.2.friction=0",
+            "arms.1.links.0.friction=0",
+            "arms.1.links.1.friction=0",
+            "arms.1.links.2.friction=0",
+            "arms.0.links.0.coulomb=0",
+            "arms.0.links.1.coulomb=0",
+            "arms.0.links.2.coulomb=0",
+            "arms.1.links.0.coulomb=0",
+            "arms.1.links.1.coulomb=0",
+            "arms.1.links.2.coulomb=0",
         ]),
     )
     .unwrap();
-    assert!(c
-        .model
-        .arms
+    assert!(c.model.arms.iter().all(|a| a
+        .links
         .iter()
-        .all(|a| a.links.iter().all(|l| l.friction == 0.0)));
+        .all(|l| l.friction == 0.0 && l.coulomb == 0.0)));
     let mut plant = c.plant();
     let mut y = plant.initial_state(c.run.x0, c.run.v0).unwrap();
     let tau = vec![0.0; plant.nj()];

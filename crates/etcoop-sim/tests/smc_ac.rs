@@ -33,9 +33,9 @@ fn max_after(out: &etcoop_sim::RunOutput, name: &str, t0: f64) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// ET-SMC's default preset runs the 6.28 s lemniscate under TT and the state-error rule
-/// (σ = ρβ/L = 0.1). Measured (c = 100): max |e| after 2 s = (0.81 mm, 0.11 mm, 0.47 mrad),
-/// N = 625 with the state-error rule.
+/// ET-SMC's default preset (the paper's gains, the scenario's uncertain belief) runs the 6.28 s
+/// lemniscate under TT and the state-error rule (σ = ρβ/L = 0.1). Measured: max |e| after 2 s =
+/// (0.61 mm, 1.06 mm, 0.51 mrad), N = 617 with the state-error rule.
 #[test]
 fn et_smc_runs_the_paper_lemniscate() {
     for tr in [TT, SE] {
@@ -56,17 +56,28 @@ fn et_smc_runs_the_paper_lemniscate() {
     }
 }
 
-/// The paper's ET-SMC gain c = 150 does not survive the 5 cm start error at dt = 0.01 s
-/// (measured: joint-speed divergence at t = 0.15 s; c ≤ 140 runs, c ≥ 145 diverges).
+/// The paper's ET-SMC gain c = 150 runs, at the edge of the sampled loop's stability: with the
+/// plant's joint friction and the uncertain belief, c = 150 keeps the internal-force RMS after
+/// 2 s at 10 N, while c = 160 squeezes the bar (measured RMS 174 N, max |e_pz| 9.3 mm).
 #[test]
-fn et_smc_paper_gain_c150_diverges_at_dt_001() {
-    let (out, _) = run(&["controller={kind=\"et-smc\",c=[150.0,150.0,150.0]}", SE]);
-    assert!(out.summary.diverged);
+fn et_smc_paper_gain_c150_is_at_the_edge() {
+    let (out, _) = run(&[SMC, SE]);
+    assert!(!out.summary.diverged, "{:?}", out.summary.divergence_reason);
+    let fi = out.summary.metrics.unwrap().internal_force_rms_after_window;
+    let (out2, _) = run(&["controller={kind=\"et-smc\",c=[160.0,160.0,160.0]}", SE]);
+    let fi2 = out2
+        .summary
+        .metrics
+        .unwrap()
+        .internal_force_rms_after_window;
+    println!("et-smc internal-force RMS after 2 s: c = 150 {fi:.2} N, c = 160 {fi2:.2} N");
+    assert!(fi < 20.0 && (out2.summary.diverged || fi2 > 100.0));
 }
 
 /// ET-SMC chatters (unsmoothed sign): its torque sign-change rate is far above the proposed
 /// law's (paper default preset), and its error does not vanish after 2 s.
-/// Measured: 98.1 /s (state-error) vs 20.6 /s (proposed + Lyapunov rule).
+/// Measured: 96.3 /s (state-error) vs 1.9 /s (proposed + Lyapunov rule); max |e| over the last
+/// second (0.33 mm, 1.06 mm, 0.27 mrad): the unknown payload's weight is not rejected.
 #[test]
 fn et_smc_chatters_and_keeps_an_error() {
     let (smc, _) = run(&[SMC, SE]);
@@ -90,8 +101,8 @@ fn et_smc_chatters_and_keeps_an_error() {
 }
 
 /// ET-AC's default preset runs the lemniscate under TT and Xing's switching threshold.
-/// Measured (λ = 20, K = 500, Γ = 1): max |e| after 2 s = (4.1 mm, 0.15 mm, 2.1 mrad), N = 270
-/// with the switching rule; (4.1 mm, 0.12 mm, 1.8 mrad) under TT.
+/// Measured (λ = 11, K = 80, the shared adaptation): max |e| after 2 s = (1.81 mm, 0.78 mm,
+/// 1.61 mrad), N = 77 with this switching rule; (0.69 mm, 0.33 mm, 0.41 mrad) under TT.
 #[test]
 fn et_ac_runs_the_paper_lemniscate() {
     for tr in [TT, SW] {

@@ -108,6 +108,7 @@ fn gravity_compensation_holds_the_object_still() {
         xo: [0.15, 0.1, 0.0],
         xod: [0.0; 3],
         wrench: &wrench,
+        tau_applied: &[],
         spatial: Some(SpatialMeasurement {
             position: [x.translation.x, x.translation.y, x.translation.z],
             quaternion: p.quaternion(&y),

@@ -72,9 +72,20 @@ fn assert_claim(id: &str) {
 }
 
 #[test]
-fn every_controller_of_the_three_cases_finishes() {
+fn every_main_run_finishes() {
     for n in [
-        "proposed", "tt-ab", "tt-auab", "et-ab", "et-auab", "et-smc", "et-ac",
+        "proposed",
+        "tt-ab",
+        "tt-auab",
+        "et-ab",
+        "et-auab",
+        "proposed-drop40",
+        "proposed-wlan",
+        "proposed-wlan-sensors",
+        "proposed-delay10",
+        "proposed-frozen",
+        "et-smc",
+        "et-ac",
     ] {
         assert_eq!(run(n)["status"], "ok", "{n}: {}", run(n)["message"]);
     }
@@ -88,39 +99,28 @@ fn tt_runs_transmit_628_times() {
 }
 
 #[test]
-fn proposed_meets_its_targets() {
-    let e = m("proposed", "max_error_after_window");
-    let e: Vec<f64> = e
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|v| v.as_f64().unwrap())
-        .collect();
-    assert!(
-        e[0] <= 1e-3 && e[1] <= 1e-3,
-        "position errors after 2 s: {e:?} m"
-    );
-    assert!(e[2] <= 1e-3, "orientation error after 2 s: {} rad", e[2]);
-    let fi = m("proposed", "internal_force_rms_after_window")
-        .as_f64()
-        .unwrap();
-    assert!(fi <= 1.0, "internal-force RMS after 2 s: {fi} N");
-    let s = m("proposed", "bandwidth_saving").as_f64().unwrap();
-    assert!(s >= 0.6, "bandwidth saving {s}");
-}
-
-#[test]
 fn outputs_are_written() {
     let d = &shared().0;
     for f in [
         "comparison.md",
         "timing.json",
         "case1_path.png",
+        "case1_path.svg",
+        "case3_errors.png",
+        "case3_errors.svg",
         "case3_torques.png",
         "iav_errors.png",
         "drop_sweep.png",
+        "drop_sweep.svg",
+        "delay_sweep.png",
+        "pareto.png",
+        "pareto.svg",
+        "lambda_hat.png",
+        "lambda_hat.svg",
         "runs/proposed/trace.csv",
         "runs/et-ac/summary.json",
+        "runs/sweep/p0.4-s20/summary.json",
+        "runs/sweep/delay20ms/summary.json",
     ] {
         assert!(d.join(f).exists(), "{f} missing");
     }
@@ -139,6 +139,21 @@ fn same_command_twice_gives_identical_json() {
     );
 }
 
+/// The drop sweep has 20 seeds per probability and a Wilson interval that contains the
+/// observed share.
+#[test]
+fn drop_sweep_has_20_seeds_and_wilson_intervals() {
+    let pts = shared().2["drop"]["points"].as_array().unwrap();
+    assert!(pts.len() >= 5);
+    for p in pts {
+        assert_eq!(p["seeds"].as_array().unwrap().len(), 20);
+        let f = p["unstable_fraction"].as_f64().unwrap();
+        let w = p["wilson_95"].as_array().unwrap();
+        let (lo, hi) = (w[0].as_f64().unwrap(), w[1].as_f64().unwrap());
+        assert!(lo <= f && f <= hi && hi > lo, "{p}");
+    }
+}
+
 #[test]
 fn builtins_spell_out_the_compared_runs() {
     for n in [
@@ -149,6 +164,7 @@ fn builtins_spell_out_the_compared_runs() {
         "et-smc",
         "et-ac",
         "proposed-wlan",
+        "proposed-drop40",
     ] {
         let r = run(n);
         let b = r["builtin"].as_str().unwrap();
@@ -191,6 +207,9 @@ fn paper_gains_diverge_with_a_message() {
     );
 }
 
+// The paper's claims under the uncertain default (docs/compare.md). Those our reconstruction
+// contradicts are ignored with the measured numbers in the reason.
+
 #[test]
 fn claim_iav_case1() {
     assert_claim("iav-case1");
@@ -202,19 +221,17 @@ fn claim_iav_case2() {
 }
 
 #[test]
-#[ignore = "reconstruction disagrees: ET-SMC IAV (3.52 mm·s, 0.220 mm·s, 1.48 mrad·s) < proposed (6.61, 0.328, 2.36)"]
+#[ignore = "reconstruction disagrees: IAV (e_px, e_pz, e_φ) of ET-SMC (2.80, 5.61, 1.02) and of ET-AC (9.48, 3.68, 3.99) are smaller than the proposed law's (10.3, 2.46, 1.41) in e_px (and e_φ for ET-SMC): both converge faster from the 5 cm start (ET-SMC's c = 150 1/s joint surface; ET-AC has no integral state)"]
 fn claim_iav_case3() {
     assert_claim("iav-case3");
 }
 
 #[test]
-#[ignore = "reconstruction disagrees: N = 227 (proposed) vs 189 (ET-AB)"]
 fn claim_fewer_transmissions_than_et_ab() {
     assert_claim("n-et-ab");
 }
 
 #[test]
-#[ignore = "reconstruction disagrees: N = 227 (proposed) vs 207 (ET-AUAB)"]
 fn claim_fewer_transmissions_than_et_auab() {
     assert_claim("n-et-auab");
 }
@@ -225,8 +242,21 @@ fn claim_fewer_transmissions_than_et_smc() {
 }
 
 #[test]
+#[ignore = "reconstruction disagrees at default thresholds: N = 138 (proposed, IAV_Σ 14.1) vs 70 (ET-AC, IAV_Σ 17.1); at matched accuracy it holds (n-matched-et-ac)"]
 fn claim_fewer_transmissions_than_et_ac() {
     assert_claim("n-et-ac");
+}
+
+#[test]
+fn claim_fewer_transmissions_at_matched_accuracy() {
+    for id in [
+        "n-matched-et-ab",
+        "n-matched-et-auab",
+        "n-matched-et-smc",
+        "n-matched-et-ac",
+    ] {
+        assert_claim(id);
+    }
 }
 
 #[test]
@@ -235,7 +265,6 @@ fn claim_et_smc_chatters() {
 }
 
 #[test]
-#[ignore = "reconstruction disagrees: ET-SMC max errors after 2 s 0.806 mm, 0.110 mm, 0.474 mrad (within 1 mm / 1 mrad)"]
 fn claim_et_smc_error_does_not_vanish() {
     assert_claim("smc-error");
 }
@@ -243,4 +272,39 @@ fn claim_et_smc_error_does_not_vanish() {
 #[test]
 fn claim_stable_at_drop_04() {
     assert_claim("drop40-stable");
+}
+
+#[test]
+#[ignore = "reconstruction disagrees: stable (20/20 seeds within 5 mm / 5 mrad) up to p = 0.6; first unstable seeds at p = 0.7 (2/20, Wilson [0.028, 0.30]); 0.8: 14/20; 0.9: 20/20"]
+fn claim_unstable_above_drop_04() {
+    assert_claim("drop-unstable-above-0.4");
+}
+
+#[test]
+fn claim_remark4_xi_trend() {
+    assert_claim("remark4");
+}
+
+// Issue 7's checks of the default law.
+
+#[test]
+fn default_law_meets_its_targets() {
+    assert_claim("targets");
+}
+
+#[test]
+fn adaptation_matters() {
+    assert_claim("adaptation-matters");
+}
+
+#[test]
+fn estimates_converge_in_the_identifiable_directions() {
+    assert_claim("identified");
+}
+
+#[test]
+fn margins_delay_and_wlan_with_networked_sensors() {
+    for id in ["delay10", "wlan-sensors", "delay-margin"] {
+        assert_claim(id);
+    }
 }

@@ -1,6 +1,6 @@
 //! **ET-AC** (Xing et al. style; theory §7): an object-space Slotine–Li adaptive controller with
-//! the shared cooperative regressor and null-space force loop. The paper pairs it with Xing's
-//! switching threshold (`trigger.kind = "switching"`).
+//! the shared cooperative regressor, adaptation law and null-space force loop. The paper pairs
+//! it with Xing's switching threshold (`trigger.kind = "switching"`).
 //!
 //! ## Interface
 //! - inputs: q, q̇, x_o, ẋ_o, F (measurement); x_d, ẋ_d, ẍ_d (reference, required);
@@ -13,18 +13,21 @@
 //! ## Equations (angles wrapped)
 //! `e = x_o − x_d`, `ẋ_r = ẋ_d − λe`, `ẍ_r = ẍ_d − λ(ẋ_o − ẋ_d)`, `s = ẋ_o − ẋ_r`;
 //! `q̇_r = ηẋ_r`, `q̈_r = ηẍ_r + η̇ẋ_r`; `τ = ΦΛ̂ − (ηᵀ)⁺(K s) + τ_f` with `Φ` the cooperative
-//! regressor at `(q̇_r, q̈_r, ẍ_r)`; `Λ̂̇ = −ΓΦᵀηs / (1 + ‖Φ‖²‖η‖²)` projected onto
-//! `[(1 − b)Λ_0, (1 + b)Λ_0]`, `Λ_0` the belief parameters (also the initial estimate).
-//! With `V = ½sᵀM̄s + ½Λ̃ᵀΓ⁻¹Λ̃`: `V̇ = −sᵀKs − (ηs)ᵀ(e_m + τ_d)` (un-normalised law).
-use super::object_space::{force_loop, ForceLoopParams, ObjectSpace};
+//! regressor at `(t, q̇_r, q̈_r, ẍ_r)` ([`super::regressor`]); `Λ̂̇ = Proj(−ΓΦᵀηs)`
+//! ([`super::adaptation`]), `Λ̂(0)` the belief.
+//! With `V = ½sᵀM̄s + ½Λ̃ᵀΓ⁻¹Λ̃`: `V̇ ≤ −sᵀKs − (ηs)ᵀ(e_m + δ_d)` (δ_d: the part of τ_d outside
+//! the regressor's span).
+use super::adaptation::{Adaptation, AdaptationParams};
+use super::object_space::{v3, ForceLoop, ForceLoopParams, ObjectSpace};
+use super::regressor::{Regressor, RegressorKind, RegressorTerms};
 use super::{Controller, Measurement, Reference, TriggerSignals};
 use crate::error::SimError;
 use etcoop_model::algorithms::sr_inverse::SrInverse;
 use etcoop_model::{wrap_angle, SystemModel};
-use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
-/// Parameters of ET-AC.
+/// Parameters of ET-AC. The defaults match the loop rates of the default proposed law
+/// (`λ = c2 + δc1 = 11 s⁻¹`, `K = c3 + damping_max = 80`; the paper prints no ET-AC gains).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct EtAcParams {
@@ -32,28 +35,25 @@ pub struct EtAcParams {
     pub lambda: [f64; 3],
     /// K of the sliding variable (per task axis, task-space weighting).
     pub k: [f64; 3],
-    /// Adaptation gain Γ (scalar times identity); 0 switches adaptation off.
-    pub gamma: f64,
-    /// Divide the gradient by `1 + ‖Φ‖²‖η‖²`.
-    pub normalised: bool,
-    /// Relative projection band b.
-    pub bound: f64,
+    /// Friction and disturbance groups of the regressor.
+    pub regressor_terms: RegressorTerms,
+    /// Adaptation law (the same structure as the backstepping family's).
+    pub adaptation: AdaptationParams,
     /// Force loop.
     pub force: ForceLoopParams,
     /// Singularity-robust inverse (absent: exact inverse).
     pub sr_inverse: Option<SrInverse>,
-    /// Belief error: the controller's masses and inertias are the plant's × (1 + model_error).
+    /// Extra belief error of this controller (on top of the scenario's `[belief]`).
     pub model_error: f64,
 }
 
 impl Default for EtAcParams {
     fn default() -> Self {
         EtAcParams {
-            lambda: [20.0; 3],
-            k: [500.0; 3],
-            gamma: 1.0,
-            normalised: true,
-            bound: 0.5,
+            lambda: [11.0; 3],
+            k: [80.0; 3],
+            regressor_terms: RegressorTerms::default(),
+            adaptation: AdaptationParams::default(),
             force: ForceLoopParams::default(),
             sr_inverse: Some(SrInverse::default()),
             model_error: 0.0,
@@ -67,51 +67,47 @@ pub struct EtAc {
     /// Gains.
     pub p: EtAcParams,
     os: ObjectSpace,
+    reg: Regressor,
+    adapt: Adaptation,
+    force: ForceLoop,
     theta0: Vec<f64>,
     sig: TriggerSignals,
     qd_r: Vec<f64>,
     qdd_r: Vec<f64>,
     tmp: Vec<f64>,
-    tau_f: Vec<f64>,
-    s3k: Vec<f64>,
-    s3k2: Vec<f64>,
-    grad: Vec<f64>,
-}
-
-fn v3(a: [f64; 3]) -> Vector3<f64> {
-    Vector3::new(a[0], a[1], a[2])
 }
 
 impl EtAc {
     /// Build from the belief model.
     pub fn new(p: EtAcParams, belief: SystemModel) -> Self {
         let os = ObjectSpace::new(belief, p.sr_inverse);
-        let nj = os.belief.n_joints();
-        let k3 = 3 * os.belief.n_arms();
-        let theta0 = os.belief_parameters();
-        let sig = TriggerSignals {
-            eta_e3: vec![0.0; nj],
-            internal_map: nalgebra::DMatrix::zeros(k3, nj),
-            ..Default::default()
-        };
+        let nj = os.n_joints();
+        let reg = Regressor::new(RegressorKind::Cooperative, &p.regressor_terms, &os.belief);
+        let mut theta0 = reg.parameters(&os.belief, None);
+        let adapt = Adaptation::new(&p.adaptation, &reg, &theta0, nj);
+        adapt.project(&mut theta0);
         EtAc {
+            force: ForceLoop::new(p.force.clone(), nj, os.n_wrench()),
             p,
-            grad: vec![0.0; theta0.len()],
+            sig: os.signals(),
+            reg,
+            adapt,
             theta0,
             os,
-            sig,
             qd_r: vec![0.0; nj],
             qdd_r: vec![0.0; nj],
             tmp: vec![0.0; nj],
-            tau_f: vec![0.0; nj],
-            s3k: vec![0.0; k3],
-            s3k2: vec![0.0; k3],
         }
     }
 
     /// The belief-model machinery (for tests and diagnostics).
     pub fn object_space(&self) -> &ObjectSpace {
         &self.os
+    }
+
+    /// The regressor (layout and names of Λ̂).
+    pub fn regressor(&self) -> &Regressor {
+        &self.reg
     }
 }
 
@@ -121,19 +117,20 @@ impl Controller for EtAc {
     }
 
     fn state_len(&self) -> usize {
-        3 * self.os.belief.n_arms() + self.theta0.len()
+        self.os.n_wrench() + self.theta0.len() + self.adapt.state_len()
     }
 
     fn init_state(&mut self, x: &mut [f64]) {
         x.iter_mut().for_each(|v| *v = 0.0);
-        let o = 3 * self.os.belief.n_arms();
-        x[o..].copy_from_slice(&self.theta0);
+        let o = self.os.n_wrench();
+        x[o..o + self.theta0.len()].copy_from_slice(&self.theta0);
     }
 
     fn state_parts(&self) -> Vec<super::StatePart> {
         super::StatePart::layout(&[
-            ("z_f", 3 * self.os.belief.n_arms()),
+            ("z_f", self.os.n_wrench()),
             ("lambda_hat", self.theta0.len()),
+            ("prediction", self.adapt.state_len()),
         ])
     }
 
@@ -149,12 +146,9 @@ impl Controller for EtAc {
         dt: f64,
         tau: &mut [f64],
     ) -> Result<(), SimError> {
-        let r = r.ok_or_else(|| {
-            SimError::Config("controller `et-ac` needs a reference trajectory".into())
-        })?;
-        let k3 = 3 * self.os.belief.n_arms();
-        let nj = self.os.belief.n_joints();
-        self.os.update(m.q, m.qd, m.xo, m.xod)?;
+        let r = self.os.begin("et-ac", m, r)?;
+        let k3 = self.os.n_wrench();
+        let nj = self.os.n_joints();
         let p = &self.p;
         let xod = v3(m.xod);
         let vd = v3(r.v);
@@ -164,7 +158,7 @@ impl Controller for EtAc {
         let xr_d = vd - lam.component_mul(&e);
         let xr_dd = v3(r.a) - lam.component_mul(&(xod - vd));
         let s = xod - xr_d;
-        // Reference joint motion.
+        // Reference joint motion and Φ Λ̂.
         self.os.reference_motion(
             xr_d,
             xr_dd,
@@ -173,11 +167,10 @@ impl Controller for EtAc {
             &mut self.qdd_r,
             &mut self.tmp,
         );
-        // Φ Λ̂.
         let th_off = k3;
         let nt = self.theta0.len();
-        self.os.regressor(&self.qd_r, &self.qdd_r, xr_dd);
-        self.os.phi_times(&x[th_off..th_off + nt], &mut tau[..nj]);
+        self.reg.fill(&self.os, m.t, &self.qd_r, &self.qdd_r, xr_dd);
+        self.reg.times(&x[th_off..th_off + nt], &mut tau[..nj]);
         // − (ηᵀ)⁺ (K s).
         let ks = v3(p.k).component_mul(&s);
         self.os.eta_t_pinv_mul(ks, &mut self.tmp);
@@ -188,35 +181,12 @@ impl Controller for EtAc {
         self.os.eta_mul(s, &mut self.sig.eta_e3);
         self.sig.dissipation = (0..3).map(|i| p.k[i] * s[i] * s[i]).sum();
         self.sig.lyapunov = 0.5 * (s.transpose() * self.os.rd.mbar * s)[0];
-        // Force loop.
-        let ef = force_loop(
-            &self.os,
-            &p.force,
-            m.wrench,
-            &mut x[..k3],
-            dt,
-            &mut self.s3k,
-            &mut self.s3k2,
-            &mut self.tau_f,
-        );
-        for j in 0..nj {
-            tau[j] += self.tau_f[j];
-        }
-        self.sig.internal_force_error = ef;
-        self.sig.internal_map.copy_from(&self.os.internal_map);
-        // Adaptation Λ̂̇ = −Γ Φᵀ η s / (1 + ‖Φ‖²‖η‖²), projected around the belief Λ0.
-        if p.gamma > 0.0 {
-            self.os.adapt_cooperative(
-                &mut x[th_off..th_off + nt],
-                &self.theta0,
-                &self.sig.eta_e3,
-                p.gamma,
-                p.normalised,
-                p.bound,
-                dt,
-                &mut self.grad,
-            );
-        }
+        // Force loop, then Λ̂̇ = Proj(−Γ Φᵀ η s).
+        self.force
+            .apply(&self.os, m.wrench, &mut x[..k3], dt, tau, &mut self.sig);
+        let (theta, xs) = x[th_off..].split_at_mut(nt);
+        self.adapt
+            .step(&mut self.reg, &self.os, m, &self.sig.eta_e3, dt, theta, xs);
         Ok(())
     }
 }

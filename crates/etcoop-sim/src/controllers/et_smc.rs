@@ -16,8 +16,8 @@
 //! `q̈_d,i = J_i(q_d)⁻¹(W_iᵀ ẍ_d + Ẇ_iᵀ ẋ_d − J̇_i(q_d, q̇_d) q̇_d,i)`;
 //! `x̃_1 = q − q_d` (wrapped), `x̃_2 = q̇ − q̇_d`, `s = c x̃_1 + x̃_2`, `q̇_r = q̇_d − c x̃_1`,
 //! `q̈_r = q̈_d − c x̃_2`,
-//! `τ_i = M̂_i q̈_r + Ĉ_i(q, q̇) q̇_r + Ĝ_i + B̂_i q̇_r + J_iᵀ [W†(M̂_o ẍ_d + Ĝ_o)]_i − K s − β sign(s) + τ_f`.
-use super::object_space::{force_loop, ForceLoopParams, ObjectSpace};
+//! `τ_i = M̂_i q̈_r + Ĉ_i(q, q̇) q̇_r + Ĝ_i + B̂_i(q̇_r) + J_iᵀ [W†(M̂_o ẍ_d + Ĝ_o)]_i − K s − β sign(s) + τ_f`.
+use super::object_space::{v3, ForceLoop, ForceLoopParams, ObjectSpace};
 use super::{Controller, Measurement, Reference, TriggerSignals};
 use crate::error::SimError;
 use etcoop_model::algorithms::forward_kinematics::update_kinematics;
@@ -33,7 +33,7 @@ use etcoop_model::{wrap_angle, SystemData, SystemModel};
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
-/// Parameters of ET-SMC (paper gains as defaults).
+/// Parameters of ET-SMC (the paper's gains as defaults: c = 150, K = 5, β = 0.5).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct EtSmcParams {
@@ -45,14 +45,14 @@ pub struct EtSmcParams {
     pub beta: f64,
     /// Force loop.
     pub force: ForceLoopParams,
-    /// Belief error: the controller's masses and inertias are the plant's × (1 + model_error).
+    /// Extra belief error of this controller (on top of the scenario's `[belief]`).
     pub model_error: f64,
 }
 
 impl Default for EtSmcParams {
     fn default() -> Self {
         EtSmcParams {
-            c: [100.0; 3],
+            c: [150.0; 3],
             k: [5.0; 3],
             beta: 0.5,
             force: ForceLoopParams::default(),
@@ -74,13 +74,7 @@ pub struct EtSmc {
     qd_d: Vec<f64>,
     qdd_d: Vec<f64>,
     f_load: Vec<f64>,
-    tau_f: Vec<f64>,
-    s3k: Vec<f64>,
-    s3k2: Vec<f64>,
-}
-
-fn v3(a: [f64; 3]) -> Vector3<f64> {
-    Vector3::new(a[0], a[1], a[2])
+    force: ForceLoop,
 }
 
 /// sign with sign(0) = 0 (not smoothed).
@@ -98,16 +92,15 @@ impl EtSmc {
     /// Build from the belief model.
     pub fn new(p: EtSmcParams, belief: SystemModel) -> Self {
         let os = ObjectSpace::new(belief, Some(SrInverse::default()));
-        let nj = os.belief.n_joints();
-        let k3 = 3 * os.belief.n_arms();
+        let nj = os.n_joints();
+        let k3 = os.n_wrench();
         let wsd = os.belief.data();
         let sig = TriggerSignals {
-            eta_e3: vec![0.0; nj],
-            internal_map: nalgebra::DMatrix::zeros(k3, nj),
             state_error: vec![0.0; 2 * nj],
-            ..Default::default()
+            ..os.signals()
         };
         EtSmc {
+            force: ForceLoop::new(p.force.clone(), nj, k3),
             p,
             os,
             wsd,
@@ -116,9 +109,6 @@ impl EtSmc {
             qd_d: vec![0.0; nj],
             qdd_d: vec![0.0; nj],
             f_load: vec![0.0; k3],
-            tau_f: vec![0.0; nj],
-            s3k: vec![0.0; k3],
-            s3k2: vec![0.0; k3],
         }
     }
 
@@ -207,13 +197,10 @@ impl Controller for EtSmc {
         dt: f64,
         tau: &mut [f64],
     ) -> Result<(), SimError> {
-        let r = r.ok_or_else(|| {
-            SimError::Config("controller `et-smc` needs a reference trajectory".into())
-        })?;
+        let r = self.os.begin("et-smc", m, r)?;
         let k = self.os.belief.n_arms();
         let k3 = 3 * k;
-        self.os.update(m.q, m.qd, m.xo, m.xod)?;
-        self.desired_joint_motion(r)?;
+        self.desired_joint_motion(&r)?;
         // Load share: W†(M̂_o ẍ_d + Ĝ_o) at the measured object pose.
         let obj = &self.os.belief.object;
         let go = obj.gravity_wrench(self.os.belief.gravity);
@@ -243,7 +230,7 @@ impl Controller for EtSmc {
                 qdd_r[j] = self.qdd_d[off + j] - p.c[j] * e2;
             }
             for j in 0..n {
-                let mut t = d.gravity[j] + arm.links[j].friction * qd_r[j];
+                let mut t = d.gravity[j] + arm.links[j].friction_torque(qd_r[j]);
                 for c in 0..n {
                     t += d.mass[(j, c)] * qdd_r[c] + d.coriolis[(j, c)] * qd_r[c];
                 }
@@ -256,21 +243,8 @@ impl Controller for EtSmc {
             off += n;
         }
         // Force loop.
-        let ef = force_loop(
-            &self.os,
-            &p.force,
-            m.wrench,
-            &mut x[..k3],
-            dt,
-            &mut self.s3k,
-            &mut self.s3k2,
-            &mut self.tau_f,
-        );
-        for (t, f) in tau.iter_mut().zip(self.tau_f.iter()) {
-            *t += f;
-        }
-        self.sig.internal_force_error = ef;
-        self.sig.internal_map.copy_from(&self.os.internal_map);
+        self.force
+            .apply(&self.os, m.wrench, &mut x[..k3], dt, tau, &mut self.sig);
         Ok(())
     }
 }

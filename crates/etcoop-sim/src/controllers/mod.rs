@@ -9,12 +9,14 @@
 //! - output: the commanded joint torques `τ` (Σn), written into a buffer;
 //! - state update: `x(t_{k+1})` written in place (explicit Euler over `dt` where the law has
 //!   integrators).
+pub mod adaptation;
 pub mod adaptive_backstepping;
 pub mod et_ac;
 pub mod et_smc;
 pub mod gravity_compensation;
 pub mod object_space;
 pub mod passive;
+pub mod regressor;
 pub mod spatial_gravity_compensation;
 
 use crate::error::SimError;
@@ -55,6 +57,9 @@ pub struct Measurement<'a> {
     /// Wrist wrenches `F` (3k planar, 6k spatial: `(f, n)` per arm, world axes), applied by each
     /// end-effector on the object.
     pub wrench: &'a [f64],
+    /// The torque the actuator holds (Σn), reported with the sensor data (the paper's Remark 1:
+    /// τ̄ is what drives the arms); empty when unknown.
+    pub tau_applied: &'a [f64],
     /// The full 3-D object state of a spatial plant (`None` for a planar one).
     pub spatial: Option<SpatialMeasurement>,
 }

@@ -1,31 +1,34 @@
-//! Shared object-space machinery of the backstepping family (theory §5–7, §9): the controller's
-//! belief model evaluated at the measured state (`J`, `M_r`, `C_r`, `G_r`, `W`, `W†`), the map
-//! `η = J^{-1}Wᵀ` with the exact or singularity-robust inverse, the cooperative regressor
-//! `Φ(q, q̇, q̇_r, q̈_r, α̇2)` such that `Φ Λ = M_r q̈_r + C_r(q, q̇) q̇_r + G_r + JᵀW†(M_o α̇2 + G_o)`,
-//! and the null-space force loop.
+//! The shared object-space machinery of the model-based controllers (theory §5–7, §9): the
+//! controller's belief model evaluated at the measured state (`J`, `M_r`, `C_r`, `G_r`, `W`,
+//! `W†`), the map `η = J^{-1}Wᵀ` (exact or singularity-robust inverse), the products with `η`,
+//! `(ηᵀ)⁺ = η(ηᵀη)⁻¹` and `η̇`, the reference joint motion `q̇_r = ηv`, `q̈_r = ηa + η̇v`, the
+//! internal-force projector `I − W†W`, and the null-space force loop.
 //!
-//! ## Regressor (linear in the physical parameters)
-//! Parameters per arm `i` and link `l`: `m_l` (mass), `I_l` (inertia about the centre of mass),
-//! `Ge_l² I_{m,l}` (reflected rotor inertia); then the object's `m_o`, `I_o`. With the centre-of-mass positions
-//! known (geometry is not uncertain here), the columns are
-//! - `m_l`: `J_{c,l}ᵀ(J_{c,l} q̈_r + J̇_{c,l} q̇_r) + g J_{c,l,z}ᵀ` (Slotine–Li with the Christoffel C);
-//! - `I_l`: `J_ωᵀ J_ω q̈_r`, i.e. `Σ_{j≤l} q̈_{r,j}` on rows `≤ l`;
-//! - `Ge_l² I_{m,l}` (reflected rotor inertia, the parameter itself so that the columns are of
-//!   the same scale as the others): `q̈_{r,l}` on row `l`;
-//! - `m_o`: `JᵀW†(α̇2_x, α̇2_z + g, 0)`, `I_o`: `JᵀW†(0, 0, α̇2_φ)`.
+//! ## Interface
+//! - [`ObjectSpace::begin`]: the common prologue of every object-space law: check that the run
+//!   has a reference and evaluate the belief at the measurement;
+//! - dimensions: Σn joints, `m = 3` object coordinates, `3k` stacked wrenches; the task-space
+//!   helpers take and return `m`-vectors (`Vector3` in the plane), the joint-space ones `Σn`
+//!   slices, so a spatial port replaces the `m = 3` types only here.
 //!
 //! ## Force loop (theory §6)
 //! `e_F = F_Id − F_I`, `ż_F = e_F`, `τ_f = Jᵀ(I − W†W)(F_Id + k_fp e_F + k_fi z_F)`; since
 //! `ηᵀτ_f = W(I − W†W)(·) = 0` it does not act on the object motion.
+use super::{Measurement, Reference, TriggerSignals};
 use etcoop_model::algorithms::arm_terms::arm_terms;
 use etcoop_model::algorithms::coriolis::coriolis_matrix;
 use etcoop_model::algorithms::grasp_map::{grasp_map_apply, grasp_pinv_apply};
 use etcoop_model::algorithms::reduced_model::{reduced_model, ReducedData};
 use etcoop_model::algorithms::sr_inverse::SrInverse;
-use etcoop_model::{perp, SystemData, SystemModel};
+use etcoop_model::{SystemData, SystemModel};
 use nalgebra::{DMatrix, Matrix3, Vector3};
 
 use crate::error::SimError;
+
+/// An object-space vector (`m = 3` in the plane) from an array.
+pub fn v3(a: [f64; 3]) -> Vector3<f64> {
+    Vector3::new(a[0], a[1], a[2])
+}
 
 /// The belief model and everything derived from it at one measured state.
 #[derive(Clone, Debug)]
@@ -44,11 +47,6 @@ pub struct ObjectSpace {
     pub proj: DMatrix<f64>,
     /// `(I − W†W)J⁻ᵀ` (3k × Σn).
     pub internal_map: DMatrix<f64>,
-    /// Number of regressor columns.
-    pub n_params: usize,
-    /// Regressor Φ (Σn × p).
-    pub phi: DMatrix<f64>,
-    /// Scratch Σn.
     buf: Vec<f64>,
     buf3k: Vec<f64>,
 }
@@ -60,7 +58,6 @@ impl ObjectSpace {
         let rd = ReducedData::new(&belief);
         let nj = belief.n_joints();
         let k = belief.n_arms();
-        let n_params = belief.arms.iter().map(|a| 3 * a.dof()).sum::<usize>() + 2;
         ObjectSpace {
             ws,
             rd,
@@ -68,26 +65,44 @@ impl ObjectSpace {
             etat_eta_inv: Matrix3::identity(),
             proj: DMatrix::zeros(3 * k, 3 * k),
             internal_map: DMatrix::zeros(3 * k, nj),
-            n_params,
-            phi: DMatrix::zeros(nj, n_params),
             buf: vec![0.0; nj],
             buf3k: vec![0.0; 3 * k],
             belief,
         }
     }
 
-    /// The true parameter vector Λ of the belief model (masses, inertias, rotor inertias per
-    /// link, arm by arm; then m_o, I_o).
-    pub fn belief_parameters(&self) -> Vec<f64> {
-        let mut p = Vec::with_capacity(self.n_params);
-        for a in &self.belief.arms {
-            p.extend(a.links.iter().map(|l| l.mass));
-            p.extend(a.links.iter().map(|l| l.inertia));
-            p.extend(a.links.iter().map(|l| l.reflected_inertia()));
+    /// Total joints Σn.
+    pub fn n_joints(&self) -> usize {
+        self.belief.n_joints()
+    }
+
+    /// Stacked wrench length `3k`.
+    pub fn n_wrench(&self) -> usize {
+        3 * self.belief.n_arms()
+    }
+
+    /// Trigger signals sized for this system (`η e3`, the internal map; the rest zero).
+    pub fn signals(&self) -> TriggerSignals {
+        TriggerSignals {
+            eta_e3: vec![0.0; self.n_joints()],
+            internal_map: DMatrix::zeros(self.n_wrench(), self.n_joints()),
+            ..Default::default()
         }
-        p.push(self.belief.object.mass);
-        p.push(self.belief.object.inertia);
-        p
+    }
+
+    /// The common prologue of the object-space laws: the reference (an error naming `law` if
+    /// the scenario has none) and the belief evaluated at the measurement ([`Self::update`]).
+    pub fn begin(
+        &mut self,
+        law: &str,
+        m: &Measurement,
+        r: Option<&Reference>,
+    ) -> Result<Reference, SimError> {
+        let r = *r.ok_or_else(|| {
+            SimError::Config(format!("controller `{law}` needs a reference trajectory"))
+        })?;
+        self.update(m.q, m.qd, m.xo, m.xod)?;
+        Ok(r)
     }
 
     /// Evaluate the belief at the measured state: arm terms, Christoffel C, η, W†, projector.
@@ -156,6 +171,17 @@ impl ObjectSpace {
         }
     }
 
+    /// `ηᵀ w` for a joint-space vector `w` (Σn): the object-space wrench it produces.
+    pub fn eta_t_mul(&self, w: &[f64]) -> Vector3<f64> {
+        let mut v = Vector3::zeros();
+        for (r, x) in w.iter().enumerate() {
+            for a in 0..3 {
+                v[a] += self.rd.eta[(r, a)] * x;
+            }
+        }
+        v
+    }
+
     /// `(ηᵀ)⁺ v = η (ηᵀη)⁻¹ v` into `out` (Σn).
     pub fn eta_t_pinv_mul(&self, v: Vector3<f64>, out: &mut [f64]) {
         self.eta_mul(self.etat_eta_inv * v, out);
@@ -187,68 +213,6 @@ impl ObjectSpace {
         self.buf = ev;
     }
 
-    /// Fill `self.phi` for reference joint velocity/acceleration `qd_r`, `qdd_r` and object
-    /// reference acceleration `a2` (α̇2).
-    pub fn regressor(&mut self, qd_r: &[f64], qdd_r: &[f64], a2: Vector3<f64>) {
-        self.phi.fill(0.0);
-        let g = self.belief.gravity;
-        let mut off = 0;
-        let mut col = 0;
-        let k = self.belief.n_arms();
-        for i in 0..k {
-            let arm = &self.belief.arms[i];
-            let n = arm.dof();
-            let d = &self.ws.arms[i];
-            for l in 0..n {
-                // J_{c,l} q̈_r + J̇_{c,l} q̇_r  (2-vector) and the columns of J_{c,l}.
-                let c = d.com_pos[l];
-                let cv = d.com_vel[l];
-                let mut acc = [0.0; 2];
-                for j in 0..=l {
-                    let pj = d.joint_pos[j];
-                    let jc = perp([c[0] - pj[0], c[1] - pj[1]]);
-                    let vj = d.joint_vel[j];
-                    let jdc = perp([cv[0] - vj[0], cv[1] - vj[1]]);
-                    acc[0] += jc[0] * qdd_r[off + j] + jdc[0] * qd_r[off + j];
-                    acc[1] += jc[1] * qdd_r[off + j] + jdc[1] * qd_r[off + j];
-                }
-                for j in 0..=l {
-                    let pj = d.joint_pos[j];
-                    let jc = perp([c[0] - pj[0], c[1] - pj[1]]);
-                    self.phi[(off + j, col + l)] = jc[0] * acc[0] + jc[1] * (acc[1] + g);
-                }
-                // I_l: Σ_{j≤l} q̈_r,j on rows ≤ l.
-                let s: f64 = (0..=l).map(|j| qdd_r[off + j]).sum();
-                for j in 0..=l {
-                    self.phi[(off + j, col + n + l)] = s;
-                }
-                // Reflected rotor inertia.
-                self.phi[(off + l, col + 2 * n + l)] = qdd_r[off + l];
-            }
-            off += n;
-            col += 3 * n;
-        }
-        // Object columns: Jᵀ W† (α̇2_x, α̇2_z + g, 0) and Jᵀ W† (0, 0, α̇2_φ).
-        for (c, v) in [(col, [a2[0], a2[1] + g, 0.0]), (col + 1, [0.0, 0.0, a2[2]])] {
-            let mut f = std::mem::take(&mut self.buf3k);
-            grasp_pinv_apply(&self.ws.wt, v, &mut f);
-            let mut o = 0;
-            for i in 0..k {
-                let n = self.belief.arms[i].dof();
-                let d = &self.ws.arms[i];
-                for j in 0..n {
-                    let mut s = 0.0;
-                    for r in 0..3 {
-                        s += d.jac[(r, j)] * f[3 * i + r];
-                    }
-                    self.phi[(o + j, c)] = s;
-                }
-                o += n;
-            }
-            self.buf3k = f;
-        }
-    }
-
     /// Reference joint motion for an object-space reference velocity `v` and acceleration `a`:
     /// `q̇_r = η v`, `q̈_r = η a + η̇ v` (`tmp`: Σn scratch).
     pub fn reference_motion(
@@ -265,44 +229,6 @@ impl ObjectSpace {
         self.eta_dot_mul(v, xod, tmp);
         for (q, t) in qdd_r.iter_mut().zip(tmp.iter()) {
             *q += t;
-        }
-    }
-
-    /// `τ = Φ Λ̂` into `tau` (Σn) with the last regressor.
-    pub fn phi_times(&self, theta: &[f64], tau: &mut [f64]) {
-        for (j, t) in tau.iter_mut().enumerate() {
-            *t = (0..theta.len()).map(|c| self.phi[(j, c)] * theta[c]).sum();
-        }
-    }
-
-    /// One step of the projected gradient law of the cooperative regressor,
-    /// `Λ̂ ← Π(Λ̂ − dt Γ Φᵀ w / (1 + ν‖Φ‖²‖η‖²))` with ν = 1 when `normalised`, where `w` is the
-    /// joint-space error direction (`η e3` or `η s`), and Π clamps each parameter to the band
-    /// `[(1 − b)|Λ_b|, (1 + b)|Λ_b|]` around the belief parameters `Λ_b`. `grad`: p scratch.
-    #[allow(clippy::too_many_arguments)]
-    pub fn adapt_cooperative(
-        &self,
-        theta: &mut [f64],
-        belief: &[f64],
-        w: &[f64],
-        gain: f64,
-        normalised: bool,
-        bound: f64,
-        dt: f64,
-        grad: &mut [f64],
-    ) {
-        let norm = if normalised {
-            1.0 + self.phi.norm_squared() * self.rd.eta.norm_squared()
-        } else {
-            1.0
-        };
-        for (c, g) in grad.iter_mut().enumerate() {
-            *g = (0..w.len()).map(|j| self.phi[(j, c)] * w[j]).sum();
-        }
-        for c in 0..theta.len() {
-            let b = belief[c].abs();
-            theta[c] =
-                (theta[c] - dt * gain * grad[c] / norm).clamp((1.0 - bound) * b, (1.0 + bound) * b);
         }
     }
 
@@ -351,36 +277,62 @@ impl Default for ForceLoopParams {
     }
 }
 
-#[allow(clippy::too_many_arguments)]
-/// The force loop's computation: given measured F, returns τ_f into `tau_f` and advances z_F
-/// (slice of the controller state, 3k) by dt. Returns ‖e_F‖.
-pub fn force_loop(
-    os: &ObjectSpace,
-    p: &ForceLoopParams,
-    f_meas: &[f64],
-    z: &mut [f64],
-    dt: f64,
-    scratch: &mut [f64],
-    scratch2: &mut [f64],
-    tau_f: &mut [f64],
-) -> f64 {
-    let k3 = f_meas.len();
-    os.internal(f_meas, scratch);
-    let mut ef2 = 0.0;
-    for r in 0..k3 {
-        let fid = p.desired.get(r).copied().unwrap_or(0.0);
-        let ef = fid - scratch[r];
-        ef2 += ef * ef;
-        scratch[r] = fid + p.kfp * ef + p.kfi * z[r];
-        z[r] += dt * ef;
+/// The force loop with its scratch memory.
+#[derive(Clone, Debug)]
+pub struct ForceLoop {
+    /// Gains.
+    pub p: ForceLoopParams,
+    s3k: Vec<f64>,
+    s3k2: Vec<f64>,
+    /// τ_f of the last update (Σn).
+    pub tau_f: Vec<f64>,
+}
+
+impl ForceLoop {
+    /// For a system with `nj` joints and `k3 = 3k` wrench components.
+    pub fn new(p: ForceLoopParams, nj: usize, k3: usize) -> Self {
+        ForceLoop {
+            p,
+            s3k: vec![0.0; k3],
+            s3k2: vec![0.0; k3],
+            tau_f: vec![0.0; nj],
+        }
     }
-    if !p.enabled {
-        tau_f.iter_mut().for_each(|v| *v = 0.0);
-        return ef2.sqrt();
+
+    /// Given the measured F, compute τ_f, add it to `tau` (Σn), advance z_F (the loop's slice of
+    /// the controller state, 3k) by dt, and refresh the trigger signals' internal map and
+    /// `‖e_F‖`.
+    pub fn apply(
+        &mut self,
+        os: &ObjectSpace,
+        f_meas: &[f64],
+        z: &mut [f64],
+        dt: f64,
+        tau: &mut [f64],
+        sig: &mut TriggerSignals,
+    ) {
+        let k3 = f_meas.len();
+        os.internal(f_meas, &mut self.s3k);
+        let mut ef2 = 0.0;
+        for r in 0..k3 {
+            let fid = self.p.desired.get(r).copied().unwrap_or(0.0);
+            let ef = fid - self.s3k[r];
+            ef2 += ef * ef;
+            self.s3k[r] = fid + self.p.kfp * ef + self.p.kfi * z[r];
+            z[r] += dt * ef;
+        }
+        if self.p.enabled {
+            for r in 0..k3 {
+                self.s3k2[r] = (0..k3).map(|c| os.proj[(r, c)] * self.s3k[c]).sum();
+            }
+            os.jt_mul(&self.s3k2, &mut self.tau_f);
+        } else {
+            self.tau_f.iter_mut().for_each(|v| *v = 0.0);
+        }
+        for (t, f) in tau.iter_mut().zip(&self.tau_f) {
+            *t += f;
+        }
+        sig.internal_force_error = ef2.sqrt();
+        sig.internal_map.copy_from(&os.internal_map);
     }
-    for r in 0..k3 {
-        scratch2[r] = (0..k3).map(|c| os.proj[(r, c)] * scratch[c]).sum();
-    }
-    os.jt_mul(scratch2, tau_f);
-    ef2.sqrt()
 }

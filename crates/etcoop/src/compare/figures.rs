@@ -1,0 +1,643 @@
+//! The figures of the comparison, each written as PNG and as SVG: per case the path, the errors
+//! (full run and a zoom after the transient), internal forces, torques, inter-event times and
+//! triggering instants; the packet-loss run; the IAV, transmission and bandwidth bars; the
+//! drop sweep (unstable share with Wilson intervals), the delay sweep, the Pareto fronts and the
+//! estimates vs truth. One legend per figure; the proposed law is the first series of every
+//! panel and is drawn on top.
+use super::runs::RunResult;
+use super::Comparison;
+use anyhow::Result;
+use etcoop_report::{
+    bar_chart, event_raster, figure, histogram, Panel, ReportError, Series, Style,
+};
+use etcoop_sim::metrics::Metrics;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// Number of figure jobs (progress bar length).
+pub const COUNT: u64 = 4 * 6 + 2 + 1 + 4;
+
+/// Default figure size, px.
+const SIZE: (u32, u32) = (1500, 1000);
+
+/// Columns of one run's trace (errors in mm / mrad).
+pub struct Cols {
+    label: String,
+    t: Vec<f64>,
+    c: BTreeMap<String, Vec<f64>>,
+}
+
+fn cols_of(r: &RunResult) -> Option<Cols> {
+    let tr = r.trace.as_ref()?;
+    let mut c = BTreeMap::new();
+    for n in &tr.names {
+        let mut v = tr.column(n).unwrap_or_default();
+        if n.starts_with("ep") {
+            v.iter_mut().for_each(|x| *x *= 1e3);
+        }
+        c.insert(n.clone(), v);
+    }
+    Some(Cols {
+        label: r.label.clone(),
+        t: tr.column("t").unwrap_or_default(),
+        c,
+    })
+}
+
+/// The traces the figures read, prepared once.
+pub struct Data {
+    cases: Vec<(u8, Vec<Cols>)>,
+    drop: Vec<Cols>,
+}
+
+impl Data {
+    /// From the comparison's main runs.
+    pub fn new(c: &Comparison) -> Self {
+        let cases = c
+            .cases
+            .iter()
+            .map(|k| {
+                (
+                    k.id,
+                    k.runs
+                        .iter()
+                        .filter(|n| n.as_str() != "proposed-drop40")
+                        .filter_map(|n| c.run(n))
+                        .filter_map(cols_of)
+                        .collect(),
+                )
+            })
+            .collect();
+        let drop = ["proposed", "proposed-drop40"]
+            .iter()
+            .filter_map(|n| c.run(n))
+            .filter_map(cols_of)
+            .collect();
+        Data { cases, drop }
+    }
+}
+
+fn events(cl: &Cols) -> Vec<f64> {
+    let s = cl.c.get("sent").cloned().unwrap_or_default();
+    cl.t.iter()
+        .zip(&s)
+        .filter(|(_, s)| **s > 0.5)
+        .map(|(t, _)| *t)
+        .collect()
+}
+
+fn applied(cl: &Cols) -> Vec<f64> {
+    let s = cl.c.get("held_seq").cloned().unwrap_or_default();
+    (1..s.len())
+        .filter(|&i| s[i] != s[i - 1])
+        .map(|i| cl.t[i])
+        .chain(cl.t.first().copied())
+        .collect()
+}
+
+/// End of the longest trace of a set, s.
+fn t_end(set: &[Cols]) -> f64 {
+    set.iter()
+        .filter_map(|c| c.t.last().copied())
+        .fold(0.0, f64::max)
+        .max(0.01)
+}
+
+fn get<'a>(cl: &'a Cols, n: &str) -> &'a [f64] {
+    cl.c.get(n).map(|v| v.as_slice()).unwrap_or(&[])
+}
+
+fn path_panel<'a>(set: &'a [Cols], title: &str) -> Panel<'a> {
+    let mut p = Panel::new(title, "p_x [m]", "p_z [m]").equal_aspect(true);
+    // Controllers first, so each keeps the colour it has in the error, force and torque panels.
+    for cl in set {
+        p = p.with(Series::line(cl.label.clone(), get(cl, "px"), get(cl, "pz")));
+    }
+    if let Some(f) = set.first() {
+        p = p.with(Series::new(
+            "desired",
+            get(f, "pxd"),
+            get(f, "pzd"),
+            Style::Dashed,
+        ));
+    }
+    p
+}
+
+/// Errors: one row per component, the whole run on the left, t ≥ window on the right; one
+/// legend (the first panel's).
+fn err_panels<'a>(set: &'a [Cols], window: f64) -> Vec<Panel<'a>> {
+    let mut ps = Vec::new();
+    for (k, (c, y)) in [
+        ("epx", "e_px [mm]"),
+        ("epz", "e_pz [mm]"),
+        ("ephi", "e_φ [mrad]"),
+    ]
+    .iter()
+    .enumerate()
+    {
+        let name = &y[..y.find(' ').unwrap_or(y.len())];
+        for zoom in [false, true] {
+            let title = if zoom {
+                format!("{name}, t ≥ {window} s")
+            } else {
+                format!("{name} vs time")
+            };
+            let mut p = set.iter().fold(Panel::new(title, "t [s]", *y), |p, cl| {
+                p.with(Series::line(cl.label.clone(), &cl.t, get(cl, c)))
+            });
+            if zoom {
+                p = p.x_range(window, t_end(set));
+            }
+            ps.push(p.legend(k == 0 && !zoom));
+        }
+    }
+    ps
+}
+
+type Job<'a> = Box<dyn Fn() -> Result<()> + Send + Sync + 'a>;
+
+/// Draw `draw` into `<dir>/<stem>.png` and `<dir>/<stem>.svg`.
+fn both(
+    dir: &Path,
+    stem: &str,
+    draw: impl Fn(&Path) -> std::result::Result<(), ReportError>,
+) -> Result<()> {
+    for ext in ["png", "svg"] {
+        let p: PathBuf = dir.join(format!("{stem}.{ext}"));
+        draw(&p)?;
+    }
+    Ok(())
+}
+
+fn case_jobs<'a>(window: f64, data: &'a Data, out: &'a Path, jobs: &mut Vec<Job<'a>>) {
+    for (id, set) in &data.cases {
+        let id = *id;
+        jobs.push(Box::new(move || {
+            both(out, &format!("case{id}_path"), |f| {
+                figure(
+                    f,
+                    &format!("Case {id}: object path vs desired (x–z plane)"),
+                    &[path_panel(set, "")],
+                    1,
+                    1,
+                    (1200, 1000),
+                )
+            })
+        }));
+        jobs.push(Box::new(move || {
+            both(out, &format!("case{id}_errors"), |f| {
+                figure(
+                    f,
+                    &format!("Case {id}: object tracking errors (right: after the transient)"),
+                    &err_panels(set, window),
+                    3,
+                    2,
+                    (1600, 1200),
+                )
+            })
+        }));
+        jobs.push(Box::new(move || {
+            let mut ps = Vec::new();
+            for a in 1..=2 {
+                for (s, y) in [("x", "F_I,x [N]"), ("z", "F_I,z [N]"), ("m", "F_I,μ [N m]")] {
+                    let n = format!("FI{a}_{s}");
+                    let first = ps.is_empty();
+                    ps.push(
+                        set.iter()
+                            .fold(Panel::new(format!("arm {a}: {y}"), "t [s]", y), |p, cl| {
+                                p.with(Series::line(cl.label.clone(), &cl.t, get(cl, &n)))
+                            })
+                            .legend(first),
+                    );
+                }
+            }
+            both(out, &format!("case{id}_internal_forces"), |f| {
+                figure(
+                    f,
+                    &format!("Case {id}: internal forces of each arm"),
+                    &ps,
+                    2,
+                    3,
+                    SIZE,
+                )
+            })
+        }));
+        jobs.push(Box::new(move || {
+            let mut ps = Vec::new();
+            for a in 1..=2 {
+                for j in 1..=3 {
+                    let n = format!("tau{a}_{j}");
+                    let first = ps.is_empty();
+                    ps.push(
+                        set.iter()
+                            .fold(
+                                Panel::new(format!("arm {a}, joint {j}"), "t [s]", "τ [N m]"),
+                                |p, cl| {
+                                    p.with(Series::new(
+                                        cl.label.clone(),
+                                        &cl.t,
+                                        get(cl, &n),
+                                        Style::Step,
+                                    ))
+                                },
+                            )
+                            .legend(first),
+                    );
+                }
+            }
+            both(out, &format!("case{id}_torques"), |f| {
+                figure(
+                    f,
+                    &format!("Case {id}: applied joint torques (held)"),
+                    &ps,
+                    2,
+                    3,
+                    SIZE,
+                )
+            })
+        }));
+        jobs.push(Box::new(move || {
+            let iets: Vec<(String, Vec<f64>)> = set
+                .iter()
+                .filter(|cl| !cl.label.starts_with("TT"))
+                .map(|cl| {
+                    (
+                        cl.label.clone(),
+                        events(cl).windows(2).map(|w| w[1] - w[0]).collect(),
+                    )
+                })
+                .collect();
+            let sets: Vec<(String, &[f64])> = iets
+                .iter()
+                .map(|(l, v)| (l.clone(), v.as_slice()))
+                .collect();
+            both(out, &format!("case{id}_inter_event"), |f| {
+                histogram(
+                    f,
+                    &format!("Case {id}: inter-event times (event-triggered runs)"),
+                    "inter-event time [s]",
+                    &sets,
+                    20,
+                    (1200, 800),
+                )
+            })
+        }));
+        jobs.push(Box::new(move || {
+            let ev: Vec<(String, Vec<f64>)> = set
+                .iter()
+                .map(|cl| (cl.label.clone(), events(cl)))
+                .collect();
+            let rows: Vec<(String, &[f64])> = ev
+                .iter()
+                .map(|(l, v)| (format!("{l} (N = {})", v.len()), v.as_slice()))
+                .collect();
+            both(out, &format!("case{id}_events"), |f| {
+                event_raster(
+                    f,
+                    &format!("Case {id}: triggering instants"),
+                    &rows,
+                    t_end(set),
+                    (1400, 600),
+                )
+            })
+        }));
+    }
+}
+
+fn loss_jobs<'a>(window: f64, data: &'a Data, out: &'a Path, jobs: &mut Vec<Job<'a>>) {
+    let drop = &data.drop;
+    jobs.push(Box::new(move || {
+        let mut ps = vec![path_panel(drop, "object path vs desired")];
+        // The zoomed error panels only, one per component (the path shows the transient).
+        ps.extend(
+            err_panels(drop, window)
+                .into_iter()
+                .enumerate()
+                .filter(|(i, _)| i % 2 == 1)
+                .map(|(_, p)| p.legend(false)),
+        );
+        both(out, "packet_loss", |f| {
+            figure(
+                f,
+                "Case 2: proposed law, ideal channel vs Bernoulli packet drop 0.4",
+                &ps,
+                2,
+                2,
+                (1500, 1200),
+            )
+        })
+    }));
+    jobs.push(Box::new(move || {
+        let ev: Vec<(String, Vec<f64>)> = drop
+            .iter()
+            .flat_map(|cl| {
+                [
+                    (format!("{}: sent", cl.label), events(cl)),
+                    (format!("{}: applied", cl.label), applied(cl)),
+                ]
+            })
+            .collect();
+        let rows: Vec<(String, &[f64])> = ev
+            .iter()
+            .map(|(l, v)| (format!("{l} ({})", v.len()), v.as_slice()))
+            .collect();
+        both(out, "packet_loss_events", |f| {
+            event_raster(
+                f,
+                "Case 2: transmissions and applied commands, ideal vs drop 0.4",
+                &rows,
+                t_end(drop),
+                (1400, 600),
+            )
+        })
+    }));
+}
+
+fn bar_jobs<'a>(c: &'a Comparison, out: &'a Path, jobs: &mut Vec<Job<'a>>) {
+    let bars: Vec<&RunResult> = c.runs.iter().filter(|r| r.metrics.is_some()).collect();
+    let cats: Vec<String> = bars
+        .iter()
+        .map(|r| {
+            if r.ok() {
+                r.label.clone()
+            } else {
+                format!("{} (div.)", r.label)
+            }
+        })
+        .collect();
+    let m = |f: &dyn Fn(&Metrics) -> f64| -> Vec<f64> {
+        bars.iter()
+            .map(|r| r.metrics.as_ref().map(f).unwrap_or(0.0))
+            .collect()
+    };
+    let iav_e: Vec<(String, Vec<f64>)> = vec![
+        ("e_px [mm·s]".into(), m(&|m| m.iav_error[0] * 1e3)),
+        ("e_pz [mm·s]".into(), m(&|m| m.iav_error[1] * 1e3)),
+        ("e_φ [mrad·s]".into(), m(&|m| m.iav_error[2] * 1e3)),
+    ];
+    let nj = bars
+        .iter()
+        .filter_map(|r| r.metrics.as_ref())
+        .map(|m| m.iav_torque.len())
+        .max()
+        .unwrap_or(0);
+    let iav_t: Vec<(String, Vec<f64>)> = (0..nj)
+        .map(|j| {
+            (
+                format!("τ{},{}", j / 3 + 1, j % 3 + 1),
+                m(&|m| m.iav_torque.get(j).copied().unwrap_or(0.0)),
+            )
+        })
+        .collect();
+    let n = vec![("N".to_string(), m(&|m| m.transmissions as f64))];
+    let bw = vec![("kbit/s".to_string(), m(&|m| m.bits_per_second / 1e3))];
+    jobs.push(Box::new(move || {
+        both(out, "iav_errors", |f| {
+            bar_chart(
+                f,
+                "IAV of the tracking errors (log scale)",
+                "IAV [mm·s], [mrad·s]",
+                &cats,
+                &iav_e,
+                true,
+                (1700, 800),
+            )
+        })?;
+        both(out, "iav_torques", |f| {
+            bar_chart(
+                f,
+                "IAV of the joint torques",
+                "IAV [N m s]",
+                &cats,
+                &iav_t,
+                false,
+                (1700, 800),
+            )
+        })?;
+        both(out, "transmissions", |f| {
+            bar_chart(
+                f,
+                "Transmissions N (TT: 628)",
+                "N",
+                &cats,
+                &n,
+                false,
+                (1700, 800),
+            )
+        })?;
+        both(out, "bandwidth", |f| {
+            bar_chart(
+                f,
+                "Control-channel bandwidth",
+                "payload [kbit/s]",
+                &cats,
+                &bw,
+                false,
+                (1700, 800),
+            )
+        })
+    }));
+}
+
+fn sweep_jobs<'a>(c: &'a Comparison, out: &'a Path, jobs: &mut Vec<Job<'a>>) {
+    jobs.push(Box::new(move || {
+        let pts = &c.drop.points;
+        let x: Vec<f64> = pts.iter().map(|p| p.loss_prob).collect();
+        let frac: Vec<f64> = pts.iter().map(|p| p.unstable_fraction).collect();
+        let lo: Vec<f64> = pts.iter().map(|p| p.wilson_95[0]).collect();
+        let hi: Vec<f64> = pts.iter().map(|p| p.wilson_95[1]).collect();
+        let worst = |k: usize| -> Vec<f64> {
+            pts.iter()
+                .map(|p| p.worst_error.map(|a| a[k] * 1e3).unwrap_or(f64::NAN))
+                .collect()
+        };
+        let (ex, ez, ef) = (worst(0), worst(1), worst(2));
+        let xr = (
+            x.first().copied().unwrap_or(0.0) - 0.05,
+            x.last().copied().unwrap_or(1.0) + 0.05,
+        );
+        let bound_x = [xr.0, xr.1];
+        let bound_y = [c.drop.bound_pos_m * 1e3; 2];
+        let seeds = pts.first().map(|p| p.seeds.len()).unwrap_or(0);
+        let ps = vec![
+            Panel::new(
+                format!("unstable share of {seeds} seeds, Wilson 95 % interval"),
+                "packet-drop probability p",
+                "unstable / seeds",
+            )
+            .with(Series::error_bars("unstable share", &x, &frac, &lo, &hi))
+            .x_range(xr.0, xr.1),
+            Panel::new(
+                "worst max error after 2 s over the seeds that finished",
+                "packet-drop probability p",
+                "[mm], [mrad]",
+            )
+            .with(Series::new("e_px [mm]", &x, &ex, Style::Points))
+            .with(Series::new("e_pz [mm]", &x, &ez, Style::Points))
+            .with(Series::new("e_φ [mrad]", &x, &ef, Style::Points))
+            .with(Series::new(
+                "stability bound",
+                &bound_x,
+                &bound_y,
+                Style::Dashed,
+            ))
+            .x_range(xr.0, xr.1),
+        ];
+        both(out, "drop_sweep", |f| {
+            figure(
+                f,
+                "Proposed law under Bernoulli packet drop (stable: ≤ 5 mm / 5 mrad after 2 s)",
+                &ps,
+                1,
+                2,
+                (1600, 650),
+            )
+        })
+    }));
+    jobs.push(Box::new(move || {
+        let pts = &c.delay.points;
+        let x: Vec<f64> = pts.iter().map(|p| p.delay_s * 1e3).collect();
+        let e = |k: usize| -> Vec<f64> {
+            pts.iter()
+                .map(|p| p.max_error.map(|a| a[k] * 1e3).unwrap_or(f64::NAN))
+                .collect()
+        };
+        let (ex, ez, ef) = (e(0), e(1), e(2));
+        let bx = [
+            x.first().copied().unwrap_or(0.0),
+            x.last().copied().unwrap_or(1.0),
+        ];
+        let by = [5.0, 5.0];
+        let p = Panel::new(
+            "max error after 2 s (a missing point: diverged)",
+            "one-way delay on both links [ms]",
+            "[mm], [mrad]",
+        )
+        .with(Series::new("e_px [mm]", &x, &ex, Style::Points))
+        .with(Series::new("e_pz [mm]", &x, &ez, Style::Points))
+        .with(Series::new("e_φ [mrad]", &x, &ef, Style::Points))
+        .with(Series::new("bound", &bx, &by, Style::Dashed));
+        both(out, "delay_sweep", |f| {
+            figure(
+                f,
+                "Proposed law with a constant delay on the sensor and the control link",
+                std::slice::from_ref(&p),
+                1,
+                1,
+                (1200, 800),
+            )
+        })
+    }));
+    jobs.push(Box::new(move || {
+        type Curve = (String, Vec<f64>, Vec<f64>, Vec<f64>);
+        let curves: Vec<Curve> = c
+            .fronts
+            .iter()
+            .map(|f| {
+                let mut pts: Vec<&super::sweeps::FrontPoint> = f.points.iter().collect();
+                pts.sort_by_key(|p| p.transmissions);
+                (
+                    f.label.clone(),
+                    pts.iter().map(|p| p.transmissions as f64).collect(),
+                    pts.iter().map(|p| p.iav_sum).collect(),
+                    pts.iter().map(|p| p.iav_sum_after_window).collect(),
+                )
+            })
+            .collect();
+        let mut a = Panel::new(
+            "whole run (the 5 cm start dominates; one marker per threshold setting)",
+            "transmissions N",
+            "IAV_Σ [mm·s + mrad·s]",
+        );
+        let mut b = Panel::new("after 2 s", "transmissions N", "IAV_Σ after 2 s").legend(false);
+        for (l, n, i, j) in &curves {
+            a = a.with(Series::new(l.clone(), n, i, Style::Points));
+            b = b.with(Series::new(l.clone(), n, j, Style::Points));
+        }
+        both(out, "pareto", |f| {
+            figure(
+                f,
+                "Transmissions vs accuracy: each controller's trigger threshold swept",
+                &[a.clone(), b.clone()],
+                1,
+                2,
+                (1600, 700),
+            )
+        })
+    }));
+    jobs.push(Box::new(move || {
+        let Some(id) = &c.identifiability else {
+            return Ok(());
+        };
+        let t = &id.t;
+        let a = Panel::new(
+            "parameter error (Γ^-1/2-scaled) in the identifiable directions and in the rest",
+            "t [s]",
+            "‖error‖",
+        )
+        .with(Series::line(
+            format!("identifiable ({} directions)", id.rank),
+            t,
+            &id.series_identifiable,
+        ))
+        .with(Series::line(
+            format!("the other {}", id.n_params - id.rank),
+            t,
+            &id.series_rest,
+        ));
+        let truth_lines: Vec<(String, Vec<f64>)> = id
+            .tracks
+            .iter()
+            .map(|tr| (tr.name.clone(), vec![tr.truth; t.len()]))
+            .collect();
+        let panel_of = |title: &str, y: &str, names: &[&str]| {
+            let mut p = Panel::new(title, "t [s]", y);
+            for n in names {
+                if let Some(tr) = id.tracks.iter().find(|tr| tr.name == *n) {
+                    p = p.with(Series::line(format!("{n} (estimate)"), t, &tr.series));
+                }
+            }
+            for n in names {
+                if let Some((l, v)) = truth_lines.iter().find(|(l, _)| l == n) {
+                    p = p.with(Series::new(format!("{l} (truth)"), t, v, Style::Dashed));
+                }
+            }
+            p
+        };
+        let ps = vec![
+            a,
+            panel_of("payload", "m_o [kg], I_o [kg m²]", &["m_o", "I_o"]),
+            panel_of(
+                "arm 1 link masses (trade with the joint biases: not separately identifiable)",
+                "[kg]",
+                &["m1_1", "m1_2", "m1_3"],
+            ),
+            panel_of(
+                "Coulomb level fc1_1 and cos t amplitude cos1_1_2 converge; bias1_1 trades with the masses",
+                "[N m]",
+                &["fc1_1", "cos1_1_2", "bias1_1"],
+            ),
+        ];
+        both(out, "lambda_hat", |f| {
+            figure(
+                f,
+                "Parameter estimates of the proposed law vs truth",
+                &ps,
+                2,
+                2,
+                (1600, 1100),
+            )
+        })
+    }));
+}
+
+/// Every figure job, writing into `out`.
+pub fn jobs<'a>(c: &'a Comparison, data: &'a Data, out: &'a Path) -> Vec<Job<'a>> {
+    let mut jobs: Vec<Job<'a>> = Vec::new();
+    case_jobs(c.window_s, data, out, &mut jobs);
+    loss_jobs(c.window_s, data, out, &mut jobs);
+    bar_jobs(c, out, &mut jobs);
+    sweep_jobs(c, out, &mut jobs);
+    jobs
+}
