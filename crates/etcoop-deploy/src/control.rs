@@ -130,6 +130,7 @@ impl State {
                 xo: s.xo,
                 xod: s.xod,
                 wrench: &s.wrench,
+                tau_applied: &s.applied,
                 spatial: s.spatial,
             },
             reference: reference.as_ref(),
