@@ -75,8 +75,8 @@ fn lyapunov_run(extra: &[&str]) -> LyapunovRun {
 /// one-step decrease required is `V_Λ,k+1 − V_Λ,k ≤ −0.01·dt·min(D_k, D_k+1)` at every sample with
 /// `V_Λ,k ≥ 1e-4 V_Λ,0`, and the tracking part V must decay below 1e-3 V(0) (the parameter part
 /// keeps the error of the directions the lemniscate does not excite, so V_Λ itself does not go
-/// to zero). Measured: the bound holds at all 628 samples, worst ratio ΔV_Λ/(dt·min D) = −1.41;
-/// V_Λ from 47.0 to 11.2 (the unexcited parameter error), V from 0.98 to 6.6e-5.
+/// to zero). Measured: the bound holds at all 628 samples, worst ratio ΔV_Λ/(dt·min D) = −1.44;
+/// V_Λ from 47.4 to 2.23 (the unexcited parameter error), V from 1.42 to 5.0e-6.
 #[test]
 fn lyapunov_decrease_time_triggered() {
     let (_, v, vl, d, finished) = lyapunov_run(&["trigger={kind=\"tt\"}"]);
@@ -114,7 +114,7 @@ fn lyapunov_decrease_time_triggered() {
 /// `V̇_Λ ≤ −(1 − ξ)D + ε`: outside a small ball V_Λ decreases. Checked per sample:
 /// `V_Λ,k+1 − V_Λ,k ≤ −0.01(1 − ξ)·dt·min(D_k, D_k+1)` whenever `V_Λ,k ≥ 1e-3 V_Λ,0`, and the
 /// tracking part stays ultimately bounded (V ≤ 1e-3 V(0) for t ≥ 2 s). Measured: worst ratio
-/// ΔV_Λ/((1 − ξ)dt·min D) = −5.87; max V after 2 s = 5.3e-4 V(0).
+/// ΔV_Λ/((1 − ξ)dt·min D) = −14.4; max V after 2 s = 3.0e-4 V(0).
 #[test]
 fn lyapunov_between_events_bound() {
     let (t, v, vl, d, finished) = lyapunov_run(&[]);
@@ -142,8 +142,8 @@ fn lyapunov_between_events_bound() {
 }
 
 /// A further ±30 % error of every mass and inertia on top of the default belief (`model_error`):
-/// the adaptive law still tracks (max |e| after 2 s below 2 mm / 2 mrad; measured −30 %: 0.76 mm,
-/// 0.59 mm, 0.47 mrad; +30 %: 0.73 mm, 0.40 mm, 0.38 mrad).
+/// the adaptive law still tracks (max |e| after 2 s below 2 mm / 2 mrad; measured −30 %: 0.389 mm,
+/// 0.126 mm, 0.176 mrad; +30 %: 0.439 mm, 0.141 mm, 0.183 mrad).
 #[test]
 fn model_error_thirty_percent() {
     for me in ["-0.3", "0.3"] {
@@ -192,7 +192,7 @@ fn time_triggered_sends_every_sample() {
 
 /// The default preset (uncertain belief, moderate gains) meets the targets: max |e_px|,
 /// |e_pz| ≤ 1 mm and |e_φ| ≤ 1 mrad after 2 s, internal-force RMS after 2 s ≤ 1 N, saving ≥ 70 %
-/// against TT (measured 0.74 mm, 0.40 mm, 0.39 mrad, 0.05 N, N = 153 → 75.6 %).
+/// against TT (measured 0.432 mm, 0.133 mm, 0.179 mrad, 0.0457 N, N = 138 → 78.0 %).
 #[test]
 fn proposed_default_meets_targets() {
     let (out, _) = run(&[]);
@@ -286,7 +286,7 @@ fn larger_xi_fewer_transmissions_larger_errors() {
 /// The null-space force loop tracks a non-zero desired internal wrench (a 1 N squeeze along x)
 /// without disturbing the motion: after 2 s the RMS error of every internal-wrench component is
 /// ≤ 0.1 and its largest deviation ≤ 0.3 (N or N·m), and the motion errors stay ≤ 1.5 mm / mrad
-/// (measured 0.74 mm, 0.40 mm, 0.39 mrad).
+/// (measured 0.433 mm, 0.132 mm, 0.178 mrad).
 #[test]
 fn force_loop_tracks_a_squeeze() {
     let (out, _) = run(&["controller.force.desired=[1.0, 0.0, 0.0, -1.0, 0.0, 0.0]"]);

@@ -27,7 +27,8 @@ use etcoop_model::{wrap_angle, SystemModel};
 use serde::{Deserialize, Serialize};
 
 /// Parameters of ET-AC. The defaults match the loop rates of the default proposed law
-/// (`λ = c2 + δc1 = 11 s⁻¹`, `K = c3 + damping_max = 80`; the paper prints no ET-AC gains).
+/// (`λ = 11 s⁻¹`, near `c2 + δc1 = 13 s⁻¹`; `K = c3 + damping_max = 80`; the paper prints no
+/// ET-AC gains).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct EtAcParams {

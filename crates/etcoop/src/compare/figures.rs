@@ -572,7 +572,7 @@ fn sweep_jobs<'a>(c: &'a Comparison, out: &'a Path, jobs: &mut Vec<Job<'a>>) {
         };
         let t = &id.t;
         let a = Panel::new(
-            "parameter error (Γ^-1/2-scaled) in the identifiable directions and in the rest",
+            "scaled parameter error: identifiable directions vs the rest",
             "t [s]",
             "‖error‖",
         )
@@ -609,12 +609,12 @@ fn sweep_jobs<'a>(c: &'a Comparison, out: &'a Path, jobs: &mut Vec<Job<'a>>) {
             a,
             panel_of("payload", "m_o [kg], I_o [kg m²]", &["m_o", "I_o"]),
             panel_of(
-                "arm 1 link masses (trade with the joint biases: not separately identifiable)",
+                "arm 1 link masses (trade with the biases)",
                 "[kg]",
                 &["m1_1", "m1_2", "m1_3"],
             ),
             panel_of(
-                "Coulomb level fc1_1 and cos t amplitude cos1_1_2 converge; bias1_1 trades with the masses",
+                "friction fc1_1, harmonic cos1_1_2, bias1_1",
                 "[N m]",
                 &["fc1_1", "cos1_1_2", "bias1_1"],
             ),
