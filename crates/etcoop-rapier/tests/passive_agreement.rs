@@ -122,3 +122,20 @@ fn welds_tighten_with_solver_iterations() {
     );
     assert!(ai.weld.0 <= 1e-5, "impulse weld {:e}", ai.weld.0);
 }
+
+#[test]
+fn runs_are_deterministic() {
+    // Same system, same options → bit-identical states (rapier runs single-threaded here).
+    let (sys, q0) = paper_3d_passive();
+    let z = vec![0.0; sys.n_joints()];
+    let tau: Vec<f64> = (0..sys.n_joints()).map(|k| 0.3 * (k as f64).sin()).collect();
+    let run = || {
+        let mut r = RapierPlant::new(&sys, &q0, &RapierOptions::default()).unwrap();
+        r.advance(&tau, &z, 100).unwrap();
+        let mut bits: Vec<u64> = r.q().iter().chain(r.qd()).map(|v| v.to_bits()).collect();
+        bits.extend(r.object_twist().iter().map(|v| v.to_bits()));
+        bits.extend(r.interaction_wrenches().iter().map(|v| v.to_bits()));
+        bits
+    };
+    assert_eq!(run(), run());
+}
