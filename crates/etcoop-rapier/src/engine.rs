@@ -199,6 +199,10 @@ pub struct RapierPlant {
     gravity: f64,
     /// Object twist at the start of the last step.
     prev_twist: [f64; 6],
+    /// Length of the last step, s.
+    last_h: f64,
+    /// Disturbance buffer of [`advance_to`](Self::advance_to) (Σn).
+    tau_d: Vec<f64>,
 }
 
 impl std::fmt::Debug for RapierPlant {
@@ -221,6 +225,42 @@ impl RapierPlant {
     /// must then sit on its grasp to 1e-9 m / rad.
     pub fn new(sys: &SpatialSystem, q0: &[f64], opts: &RapierOptions) -> Result<Self, RapierError> {
         Self::build(sys, q0, opts, true)
+    }
+
+    /// [`new`](Self::new) with initial joint rates `qd0` (Σn) and object twist `twist0`
+    /// (`(v_o, ω_o)`, world axes), which must be admissible for the closed chain (the caller's
+    /// initial state, e.g. `q̇_i = J_i⁺ W_iᵀ ν_o`). With [`Weld::Multibody`] the object's velocity
+    /// follows from arm 1's rates.
+    pub fn with_velocity(
+        sys: &SpatialSystem,
+        q0: &[f64],
+        qd0: &[f64],
+        twist0: &[f64; 6],
+        opts: &RapierOptions,
+    ) -> Result<Self, RapierError> {
+        let mut p = Self::build(sys, q0, opts, true)?;
+        if qd0.len() != p.q.len() {
+            return Err(RapierError::Build(format!(
+                "{} initial joint rates for {} joints",
+                qd0.len(),
+                p.q.len()
+            )));
+        }
+        for (k, jr) in p.joints.iter().enumerate() {
+            let mb = p
+                .world
+                .multibody_joints
+                .get_multibody_mut(jr.mb)
+                .ok_or_else(|| RapierError::Build("missing multibody".into()))?;
+            mb.generalized_velocity_mut()[jr.dof] = qd0[k];
+        }
+        if let (Some(h), None) = (p.object, p.object_link) {
+            let rb = &mut p.world.bodies[h];
+            rb.set_linvel(DVec3::new(twist0[0], twist0[1], twist0[2]), true);
+            rb.set_angvel(DVec3::new(twist0[3], twist0[4], twist0[5]), true);
+        }
+        p.refresh();
+        Ok(p)
     }
 
     /// The arms alone (no object, no grasps) at `q0`, at rest: for unit checks of the drive terms.
@@ -440,6 +480,8 @@ impl RapierPlant {
             object_inertia: sys.object.inertia,
             gravity: sys.gravity,
             prev_twist: [0.0; 6],
+            last_h: opts.dt,
+            tau_d: vec![0.0; nj],
         };
         plant.refresh();
         // The rapier coordinates must reproduce the model's configuration.
@@ -556,6 +598,44 @@ impl RapierPlant {
     /// Advance one step `dt` with the commanded torque `tau` held (saturated at the effort
     /// limits) and the joint disturbance `tau_d` (both Σn).
     pub fn step(&mut self, tau: &[f64], tau_d: &[f64]) -> Result<(), RapierError> {
+        self.step_by(self.opts.dt, tau, tau_d)
+    }
+
+    /// Advance to `t1` in `n = ⌈(t1 − t)/dt⌉` equal steps of at most `dt` (landing exactly on
+    /// `t1`, as the exact plant's RK4 does) with `tau` held; `tau_d(t, out)` fills the joint
+    /// disturbance, evaluated at the start of each step. A no-op when `t1` is not later than the
+    /// current time. No allocation in this crate (rapier allocates inside its step).
+    pub fn advance_to(
+        &mut self,
+        t1: f64,
+        tau: &[f64],
+        mut tau_d: impl FnMut(f64, &mut [f64]),
+    ) -> Result<(), RapierError> {
+        let span = t1 - self.t;
+        if span <= 0.0 {
+            return Ok(());
+        }
+        let n = ((span / self.opts.dt) - 1e-9).ceil().max(1.0) as usize;
+        let h = span / n as f64;
+        let t0 = self.t;
+        let mut td = std::mem::take(&mut self.tau_d);
+        for k in 0..n {
+            tau_d(t0 + k as f64 * h, &mut td);
+            let r = self.step_by(h, tau, &td);
+            if r.is_err() {
+                self.tau_d = td;
+                return r;
+            }
+        }
+        self.tau_d = td;
+        self.t = t1;
+        Ok(())
+    }
+
+    /// One step of length `h` (`0 < h ≤ dt`).
+    pub fn step_by(&mut self, h: f64, tau: &[f64], tau_d: &[f64]) -> Result<(), RapierError> {
+        self.world.integration_parameters.dt = h;
+        self.last_h = h;
         for (k, jr) in self.joints.iter().enumerate() {
             let t = tau[k].clamp(-jr.effort, jr.effort) - tau_d[k];
             self.tau_applied[k] = t;
@@ -574,7 +654,7 @@ impl RapierPlant {
         self.prev_twist = self.object_twist();
         self.world.step();
         self.steps += 1;
-        self.t = self.steps as f64 * self.opts.dt;
+        self.t += h;
         self.refresh();
         self.check()
     }
@@ -609,7 +689,7 @@ impl RapierPlant {
     fn derive_first_wrench(&mut self) {
         let x_o = self.object_pose();
         let nu = self.object_twist();
-        let dt = self.opts.dt;
+        let dt = self.last_h;
         let acc: [f64; 6] = std::array::from_fn(|c| (nu[c] - self.prev_twist[c]) / dt);
         let r = x_o.rotation;
         let i_w = r * self.object_inertia * r.transpose();
@@ -674,7 +754,7 @@ impl RapierPlant {
             self.q[k] = l.joint().coords()[3];
             self.qd[k] = mb.generalized_velocity()[jr.dof];
         }
-        let h_sub = self.opts.dt / self.opts.solver_iterations as f64;
+        let h_sub = self.last_h / self.opts.solver_iterations as f64;
         for w in &self.welds {
             let Some(j) = self.world.impulse_joints.get(w.handle) else {
                 continue;

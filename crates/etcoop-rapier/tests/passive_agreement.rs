@@ -128,7 +128,9 @@ fn runs_are_deterministic() {
     // Same system, same options → bit-identical states (rapier runs single-threaded here).
     let (sys, q0) = paper_3d_passive();
     let z = vec![0.0; sys.n_joints()];
-    let tau: Vec<f64> = (0..sys.n_joints()).map(|k| 0.3 * (k as f64).sin()).collect();
+    let tau: Vec<f64> = (0..sys.n_joints())
+        .map(|k| 0.3 * (k as f64).sin())
+        .collect();
     let run = || {
         let mut r = RapierPlant::new(&sys, &q0, &RapierOptions::default()).unwrap();
         r.advance(&tau, &z, 100).unwrap();

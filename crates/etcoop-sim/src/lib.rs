@@ -19,6 +19,7 @@ pub mod kernels;
 pub mod metrics;
 pub mod plant;
 pub mod plant_kind;
+pub mod rapier_plant;
 pub mod reference;
 pub mod sensors;
 pub mod simulation;

@@ -9,6 +9,7 @@ use crate::config::RunConfig;
 use crate::error::SimError;
 use crate::integrator::Rk4;
 use crate::plant::Plant;
+use crate::rapier_plant::RapierSpatialPlant;
 use crate::sensors::SensorSampler;
 use crate::simulation::record::{
     fill_row, fill_row_spatial, spatial_trace_columns, trace_columns, Record,
@@ -25,6 +26,9 @@ pub enum PlantKind {
     Planar(Plant),
     /// Spatial arms, 6-DOF object.
     Spatial(SpatialPlant),
+    /// The spatial system on the rapier3d engine (`plant.engine = "rapier"`), with its exact
+    /// plant as a shadow for kinematics, checks and trace rows.
+    Rapier(RapierSpatialPlant),
 }
 
 impl From<Plant> for PlantKind {
@@ -39,12 +43,19 @@ impl From<SpatialPlant> for PlantKind {
     }
 }
 
+impl From<RapierSpatialPlant> for PlantKind {
+    fn from(p: RapierSpatialPlant) -> Self {
+        PlantKind::Rapier(p)
+    }
+}
+
 impl PlantKind {
     /// Total joints `Σn`.
     pub fn nj(&self) -> usize {
         match self {
             PlantKind::Planar(p) => p.nj(),
             PlantKind::Spatial(p) => p.nj(),
+            PlantKind::Rapier(p) => p.exact.nj(),
         }
     }
 
@@ -53,6 +64,7 @@ impl PlantKind {
         match self {
             PlantKind::Planar(p) => p.dofs(),
             PlantKind::Spatial(p) => p.dofs(),
+            PlantKind::Rapier(p) => p.exact.dofs(),
         }
     }
 
@@ -65,7 +77,7 @@ impl PlantKind {
     pub fn task_dim(&self) -> usize {
         match self {
             PlantKind::Planar(_) => 3,
-            PlantKind::Spatial(_) => 6,
+            PlantKind::Spatial(_) | PlantKind::Rapier(_) => 6,
         }
     }
 
@@ -79,6 +91,7 @@ impl PlantKind {
         match self {
             PlantKind::Planar(p) => p.state_len(),
             PlantKind::Spatial(p) => p.state_len(),
+            PlantKind::Rapier(p) => p.exact.state_len(),
         }
     }
 
@@ -87,6 +100,7 @@ impl PlantKind {
         match self {
             PlantKind::Planar(p) => p.initial_state(cfg.x0, cfg.v0),
             PlantKind::Spatial(p) => p.initial_state(),
+            PlantKind::Rapier(p) => p.initial_state(),
         }
     }
 
@@ -96,6 +110,7 @@ impl PlantKind {
         match self {
             PlantKind::Planar(p) => p.evaluate(t, y, tau),
             PlantKind::Spatial(p) => p.evaluate(t, y, tau),
+            PlantKind::Rapier(p) => p.evaluate(t, y, tau),
         }
     }
 
@@ -107,6 +122,7 @@ impl PlantKind {
                 p.check(t, y)?;
                 p.check_sigma(t)
             }
+            PlantKind::Rapier(p) => p.check(t, y),
         }
     }
 
@@ -123,6 +139,7 @@ impl PlantKind {
         match self {
             PlantKind::Planar(p) => rk.integrate(p, t0, t1, y, tau),
             PlantKind::Spatial(p) => rk.integrate(p, t0, t1, y, tau),
+            PlantKind::Rapier(p) => p.integrate(rk, t0, t1, y, tau),
         }
     }
 
@@ -133,7 +150,8 @@ impl PlantKind {
                 let (q, qd, xo, xod) = p.split(y);
                 sampler.sample(t, q, qd, xo, xod, &p.ws.wrench);
             }
-            PlantKind::Spatial(p) => {
+            PlantKind::Spatial(_) | PlantKind::Rapier(_) => {
+                let p = self.spatial().expect("a spatial plant");
                 let (q, qd, x, nu) = p.split(y);
                 let t3 = x.translation;
                 sampler.sample_spatial(
@@ -154,6 +172,7 @@ impl PlantKind {
         match self {
             PlantKind::Planar(p) => &p.ws.wrench,
             PlantKind::Spatial(p) => &p.ws.wrench,
+            PlantKind::Rapier(p) => &p.exact.ws.wrench,
         }
     }
 
@@ -162,6 +181,7 @@ impl PlantKind {
         match self {
             PlantKind::Planar(p) => internal_wrench(&p.ws.wt, &p.ws.wrench, out),
             PlantKind::Spatial(p) => p.internal_wrench(out),
+            PlantKind::Rapier(p) => p.exact.internal_wrench(out),
         }
     }
 
@@ -170,6 +190,7 @@ impl PlantKind {
         match self {
             PlantKind::Planar(p) => p.constraint_residual(),
             PlantKind::Spatial(p) => p.constraint_residual(),
+            PlantKind::Rapier(p) => p.exact.constraint_residual(),
         }
     }
 
@@ -178,6 +199,9 @@ impl PlantKind {
         match self {
             PlantKind::Planar(p) => trace_columns(p.dofs(), with_reference, with_signals),
             PlantKind::Spatial(p) => spatial_trace_columns(p.dofs(), with_reference, with_signals),
+            PlantKind::Rapier(p) => {
+                spatial_trace_columns(p.exact.dofs(), with_reference, with_signals)
+            }
         }
     }
 
@@ -186,6 +210,7 @@ impl PlantKind {
         match self {
             PlantKind::Planar(p) => fill_row(row, p, y, rec),
             PlantKind::Spatial(p) => fill_row_spatial(row, p, y, rec),
+            PlantKind::Rapier(p) => fill_row_spatial(row, &p.exact, y, rec),
         }
     }
 
@@ -203,7 +228,8 @@ impl PlantKind {
                 let (_, _, xo, xod) = p.split(y);
                 (xo, xod)
             }
-            PlantKind::Spatial(p) => {
+            PlantKind::Spatial(_) | PlantKind::Rapier(_) => {
+                let p = self.spatial().expect("a spatial plant");
                 let (_, _, x, nu) = p.split(y);
                 let r = x.rotation;
                 let t = x.translation;
@@ -219,7 +245,7 @@ impl PlantKind {
     pub fn planar(&self) -> Option<&Plant> {
         match self {
             PlantKind::Planar(p) => Some(p),
-            PlantKind::Spatial(_) => None,
+            PlantKind::Spatial(_) | PlantKind::Rapier(_) => None,
         }
     }
 
@@ -227,7 +253,16 @@ impl PlantKind {
     pub fn spatial(&self) -> Option<&SpatialPlant> {
         match self {
             PlantKind::Spatial(p) => Some(p),
+            PlantKind::Rapier(p) => Some(&p.exact),
             PlantKind::Planar(_) => None,
+        }
+    }
+
+    /// The rapier engine, if the plant runs on it.
+    pub fn rapier(&self) -> Option<&RapierSpatialPlant> {
+        match self {
+            PlantKind::Rapier(p) => Some(p),
+            _ => None,
         }
     }
 }
