@@ -229,9 +229,12 @@ fn coulomb_friction_is_rapier_dry_friction() {
     let (sys, inertia) = turntable(0.0, fc);
     // Below f_c: stuck (the model's smooth law would creep at ω_c atanh(τ/f_c) ≈ 5.5e-3 rad/s).
     let mut r = RapierPlant::arms_only(&sys, &[0.0], &RapierOptions::default()).unwrap();
+    // The friction row is solved iteratively (PGS): stuck to ≈ 1e-9 rad/s, where the free joint
+    // would turn at (τ/I) t = 0.5 rad/s after 0.3 s.
     r.advance(&[0.5 * fc], &[0.0], 300).unwrap();
-    assert!(r.qd()[0].abs() < 1e-9, "stuck joint moves at {}", r.qd()[0]);
-    assert!(r.q()[0].abs() < 1e-9);
+    assert!(r.qd()[0].abs() < 1e-6, "stuck joint moves at {}", r.qd()[0]);
+    assert!(r.q()[0].abs() < 1e-6);
+    println!("coulomb: stuck below f_c at |q̇| = {:.1e} rad/s", r.qd()[0].abs());
     // Above f_c: q̈ = (τ − f_c)/I.
     let tau = 2.0 * fc;
     let mut r = RapierPlant::arms_only(&sys, &[0.0], &RapierOptions::default()).unwrap();
