@@ -234,7 +234,10 @@ fn coulomb_friction_is_rapier_dry_friction() {
     r.advance(&[0.5 * fc], &[0.0], 300).unwrap();
     assert!(r.qd()[0].abs() < 1e-6, "stuck joint moves at {}", r.qd()[0]);
     assert!(r.q()[0].abs() < 1e-6);
-    println!("coulomb: stuck below f_c at |q̇| = {:.1e} rad/s", r.qd()[0].abs());
+    println!(
+        "coulomb: stuck below f_c at |q̇| = {:.1e} rad/s",
+        r.qd()[0].abs()
+    );
     // Above f_c: q̈ = (τ − f_c)/I.
     let tau = 2.0 * fc;
     let mut r = RapierPlant::arms_only(&sys, &[0.0], &RapierOptions::default()).unwrap();

@@ -122,6 +122,13 @@ pub fn compile(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
         return crate::spatial::compile_spatial(spec);
     }
     crate::spatial::require_planar(&spec)?;
+    if spec.plant.engine != crate::spec::Engine::Exact {
+        return Err(field(
+            "plant.engine",
+            "the rapier engine needs spatial arms (preset or urdf); planar scenarios run on `exact`",
+        ));
+    }
+    crate::spatial::rapier_options(&spec.plant)?;
     let x0 = spec.object.initial_pose.expect("checked by require_planar");
     finite("object.initial_pose", &x0)?;
     finite("object.initial_velocity", &spec.object.initial_velocity)?;
@@ -686,16 +693,23 @@ pub fn belief(model: &SystemModel, b: &BeliefSpec, model_error: f64) -> SystemMo
 }
 
 impl Compiled {
-    /// A fresh plant of this scenario's kind (planar or spatial).
+    /// A fresh plant of this scenario's kind (planar, spatial, or spatial on rapier).
     pub fn plant_kind(&self) -> etcoop_sim::plant_kind::PlantKind {
         match &self.spatial {
-            Some(s) => etcoop_sim::spatial_plant::SpatialPlant::new(
-                s.model.clone(),
-                self.spec.disturbance.clone(),
-                self.limits.clone(),
-                s.start.clone(),
-            )
-            .into(),
+            Some(s) => {
+                let exact = etcoop_sim::spatial_plant::SpatialPlant::new(
+                    s.model.clone(),
+                    self.spec.disturbance.clone(),
+                    self.limits.clone(),
+                    s.start.clone(),
+                );
+                match &s.rapier {
+                    Some(o) => {
+                        etcoop_sim::rapier_plant::RapierSpatialPlant::new(exact, o.clone()).into()
+                    }
+                    None => exact.into(),
+                }
+            }
             None => self.plant().into(),
         }
     }

@@ -7,13 +7,16 @@ use crate::compile::{
     non_negative, positive, Compiled,
 };
 use crate::error::ScenarioError;
-use crate::spec::{ArmSpec, ControllerSpec, Evaluation, ScenarioSpec};
+use crate::spec::{
+    ArmSpec, ControllerSpec, Engine, Evaluation, PlantSpec, RapierWeld, ScenarioSpec,
+};
 use etcoop_model::spatial::presets::scorbot_er_vplus;
 use etcoop_model::spatial::se3::{rpy_to_rotation, Mat3, Pose, Vec3};
 use etcoop_model::spatial::{SpatialArm, SpatialGrasp, SpatialObject, SpatialSystem};
 use etcoop_model::{ModelError, ObjectModel, SystemModel};
 use etcoop_sim::disturbance::Disturbance;
 use etcoop_sim::plant::DivergenceLimits;
+use etcoop_sim::rapier_plant::{RapierError, RapierOptions, Weld};
 use etcoop_sim::spatial_plant::{SpatialPlant, SpatialStart};
 use etcoop_sim::RunConfig;
 
@@ -24,6 +27,42 @@ pub struct SpatialScenario {
     pub model: SpatialSystem,
     /// Initial object pose and twist, and the inverse-kinematics guesses.
     pub start: SpatialStart,
+    /// The rapier engine's options when `plant.engine = "rapier"`.
+    pub rapier: Option<RapierOptions>,
+}
+
+/// The engine options of `[plant]`: `Some` for `engine = "rapier"` (its `[plant.rapier]` table,
+/// defaults where absent, validated with field paths); `[plant.rapier]` without that engine is an
+/// error.
+pub fn rapier_options(p: &PlantSpec) -> Result<Option<RapierOptions>, ScenarioError> {
+    match (p.engine, &p.rapier) {
+        (Engine::Exact, None) => Ok(None),
+        (Engine::Exact, Some(_)) => Err(field(
+            "plant.rapier",
+            "engine options for plant.engine = \"rapier\"; remove them or set the engine",
+        )),
+        (Engine::Rapier, r) => {
+            let r = r.clone().unwrap_or_default();
+            let o = RapierOptions {
+                dt: r.dt,
+                solver_iterations: r.solver_iterations,
+                pgs_iterations: r.pgs_iterations,
+                weld: match r.weld {
+                    RapierWeld::Multibody => Weld::Multibody,
+                    RapierWeld::Impulse => Weld::Impulse,
+                },
+            };
+            o.validate("plant.rapier").map_err(|e| match e {
+                RapierError::InvalidOption {
+                    field: f,
+                    reason,
+                    value,
+                } => field(f, format!("{reason}, got {value}")),
+                other => field("plant.rapier", other.to_string()),
+            })?;
+            Ok(Some(o))
+        }
+    }
 }
 
 /// The preset names of spatial arms.
@@ -312,6 +351,7 @@ pub fn compile_spatial(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
         q_guess,
     };
     let p = &spec.plant;
+    let rapier = rapier_options(p)?;
     let limits = DivergenceLimits {
         max_constraint_error: p.max_constraint_error,
         max_object_excursion: p.max_object_excursion,
@@ -440,7 +480,11 @@ pub fn compile_spatial(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
     let c = Compiled {
         spec,
         model: planar,
-        spatial: Some(SpatialScenario { model, start }),
+        spatial: Some(SpatialScenario {
+            model,
+            start,
+            rapier,
+        }),
         run,
         limits,
     };

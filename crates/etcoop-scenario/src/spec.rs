@@ -195,8 +195,49 @@ pub struct PlantSpec {
     /// Smallest admissible singular value of an arm Jacobian.
     pub min_sigma: f64,
     /// Which engine integrates the plant: `exact` (the closed-chain model of theory §4,
-    /// integrated with RK4; the default and the only one so far).
+    /// integrated with RK4; the default) or `rapier` (rapier3d, spatial scenarios only,
+    /// docs/theory.md §11).
     pub engine: Engine,
+    /// Options of the rapier engine (`[plant.rapier]`; only with `engine = "rapier"`).
+    pub rapier: Option<RapierSpec>,
+}
+
+/// `[plant.rapier]`: the rapier engine's step, solver iterations and weld kind.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct RapierSpec {
+    /// Step, s (0 < dt ≤ 1 ms).
+    pub dt: f64,
+    /// Solver iterations (substeps) per step, 1–1000.
+    pub solver_iterations: usize,
+    /// PGS iterations per substep, 1–1000.
+    pub pgs_iterations: usize,
+    /// How the object is welded to the tools.
+    pub weld: RapierWeld,
+}
+
+impl Default for RapierSpec {
+    fn default() -> Self {
+        let o = etcoop_sim::rapier_plant::RapierOptions::default();
+        RapierSpec {
+            dt: o.dt,
+            solver_iterations: o.solver_iterations,
+            pgs_iterations: o.pgs_iterations,
+            weld: RapierWeld::Multibody,
+        }
+    }
+}
+
+/// `plant.rapier.weld`.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum RapierWeld {
+    /// The object is a link of arm 1's multibody; the other arms close the loop with impulse
+    /// fixed joints.
+    #[default]
+    Multibody,
+    /// Every arm welded to the free object by an impulse fixed joint.
+    Impulse,
 }
 
 /// The engine that integrates the plant.
@@ -206,6 +247,8 @@ pub enum Engine {
     /// The closed-chain model (KKT with Baumgarte stabilisation) integrated with RK4.
     #[default]
     Exact,
+    /// rapier3d: multibody arms, welded object, soft-TGS solver (spatial scenarios only).
+    Rapier,
 }
 
 impl Default for PlantSpec {
@@ -219,6 +262,7 @@ impl Default for PlantSpec {
             max_joint_speed: l.max_joint_speed,
             min_sigma: l.min_sigma,
             engine: Engine::Exact,
+            rapier: None,
         }
     }
 }

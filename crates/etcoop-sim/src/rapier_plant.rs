@@ -20,7 +20,8 @@ use crate::error::SimError;
 use crate::integrator::Rk4;
 use crate::spatial_plant::SpatialPlant;
 use etcoop_model::spatial::se3::{rotation_to_quat, Pose};
-use etcoop_rapier::{RapierError, RapierOptions, RapierPlant};
+use etcoop_rapier::RapierPlant;
+pub use etcoop_rapier::{RapierError, RapierOptions, Weld, MAX_DT};
 
 /// The rapier engine with its exact-plant shadow.
 pub struct RapierSpatialPlant {

@@ -1,7 +1,9 @@
 //! The spatial commands end to end: `dynamics` of a SCORBOT-ER VPlus arm of `paper-3d-passive`
 //! (M, C, G, 6 × 5 J, J̇q̇, tool pose position first) agrees with the library; `export-urdf`
 //! writes a 3-D URDF that re-imports (urdf-rs) to the same dynamics; a scenario with
-//! `arms[].urdf` runs and equals the preset one; `run paper-3d-passive` falls without diverging.
+//! `arms[].urdf` runs and equals the preset one; `run paper-3d-passive` falls without diverging;
+//! with `--set plant.engine=rapier` it agrees with the exact engine to ≤ 1 mm over its 1 s, and
+//! bad engine fields exit 2 naming the field.
 use std::path::PathBuf;
 use std::process::{Command, Output};
 
@@ -196,4 +198,86 @@ fn passive_3d_run_and_field_errors() {
         let e = String::from_utf8_lossy(&o.stderr);
         assert!(e.contains(needle), "{set}: {e}");
     }
+}
+
+/// The object position columns (px, py, pz) and the residual column of a trace.csv.
+fn positions_and_residual(csv: &str) -> (Vec<[f64; 3]>, Vec<f64>) {
+    let mut lines = csv.lines();
+    let names: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let at = |n: &str| names.iter().position(|c| *c == n).unwrap();
+    let (ix, iy, iz, ir) = (at("px"), at("py"), at("pz"), at("residual"));
+    let (mut p, mut r) = (Vec::new(), Vec::new());
+    for l in lines {
+        let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+        p.push([v[ix], v[iy], v[iz]]);
+        r.push(v[ir]);
+    }
+    (p, r)
+}
+
+#[test]
+fn rapier_engine_from_the_cli() {
+    let (de, dr) = (scratch("rapier-exact"), scratch("rapier"));
+    for (dir, extra) in [(&de, None), (&dr, Some("plant.engine=rapier"))] {
+        let mut args = vec!["run", "paper-3d-passive", "--no-plot", "--out"];
+        args.push(dir.to_str().unwrap());
+        if let Some(s) = extra {
+            args.extend(["--set", s]);
+        }
+        let o = etcoop(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let read = |d: &PathBuf| std::fs::read_to_string(d.join("trace.csv")).unwrap();
+    let (pe, _) = positions_and_residual(&read(&de));
+    let (pr, rr) = positions_and_residual(&read(&dr));
+    assert_eq!(pe.len(), pr.len());
+    let dp = pe
+        .iter()
+        .zip(&pr)
+        .map(|(a, b)| (0..3).map(|k| (a[k] - b[k]).powi(2)).sum::<f64>().sqrt())
+        .fold(0.0_f64, f64::max);
+    let res = rr.iter().cloned().fold(0.0_f64, f64::max);
+    println!("CLI paper-3d-passive 1 s, rapier vs exact: max |Δp_o| {dp:.3e} m, rapier grasp residual ≤ {res:.2e} m");
+    assert!(dp <= 1e-3, "object position differs by {dp:.3e} m");
+    assert!(res <= 1e-6, "rapier grasp residual {res:.3e} m");
+    for (sets, needle) in [
+        (&["plant.engine=\"bullet\""][..], "plant.engine"),
+        (
+            &["plant.engine=rapier", "plant.rapier.dt=0.002"][..],
+            "plant.rapier.dt",
+        ),
+        (
+            &["plant.engine=rapier", "plant.rapier.solver_iterations=0"][..],
+            "plant.rapier.solver_iterations",
+        ),
+        (
+            &["plant.engine=rapier", "plant.rapier.weld=\"glue\""][..],
+            "plant.rapier.weld",
+        ),
+        (
+            &["plant.engine=rapier", "plant.rapier.substeps=4"][..],
+            "plant.rapier.substeps",
+        ),
+        (&["plant.rapier.dt=0.0005"][..], "plant.rapier"),
+    ] {
+        let mut args = vec!["run", "paper-3d-passive", "--out", dr.to_str().unwrap()];
+        for s in sets {
+            args.extend(["--set", s]);
+        }
+        let o = etcoop(&args);
+        assert_eq!(o.status.code(), Some(2), "{sets:?}");
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert!(e.contains(needle), "{sets:?}: {e}");
+    }
+    // The planar scenarios have no spatial arms for rapier.
+    let o = etcoop(&[
+        "run",
+        "paper",
+        "--set",
+        "plant.engine=rapier",
+        "--out",
+        dr.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("plant.engine"));
 }
