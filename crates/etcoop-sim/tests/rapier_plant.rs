@@ -44,6 +44,7 @@ fn run(plant: PlantKind) -> (Simulation, Vec<u8>) {
         trigger_reference: Default::default(),
         sensors: Default::default(),
         seed: 1,
+        kernels: None,
     };
     let blocks = Blocks {
         controller: Box::new(Passive) as Box<dyn Controller>,
