@@ -196,7 +196,7 @@ pub struct PlantSpec {
     pub min_sigma: f64,
     /// Which engine integrates the plant: `exact` (the closed-chain model of theory §4,
     /// integrated with RK4; the default) or `rapier` (rapier3d, spatial scenarios only,
-    /// docs/theory.md §11).
+    /// docs/theory.md §12).
     pub engine: Engine,
     /// Options of the rapier engine (`[plant.rapier]`; only with `engine = "rapier"`).
     pub rapier: Option<RapierSpec>,

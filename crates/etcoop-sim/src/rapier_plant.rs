@@ -1,4 +1,4 @@
-//! The spatial system on the rapier3d engine (`etcoop-rapier`, docs/theory.md §11) behind the
+//! The spatial system on the rapier3d engine (`etcoop-rapier`, docs/theory.md §12) behind the
 //! loop's plant interface: `plant.engine = "rapier"`.
 //!
 //! The engine steps its own world; this wrapper mirrors its state into the flat spatial state

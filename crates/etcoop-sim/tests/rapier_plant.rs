@@ -1,4 +1,4 @@
-//! The rapier engine in the loop (`PlantKind::Rapier`, docs/theory.md §11): the paper's passive
+//! The rapier engine in the loop (`PlantKind::Rapier`, docs/theory.md §12): the paper's passive
 //! 3-D chain (zero torque from rest at the start pose) for 1 s through `Simulation` on rapier
 //! and on the exact spatial plant. The object pose of every trace row agrees to ≤ 1 mm, the
 //! grasp residual (the model's forward kinematics at rapier's joint angles against rapier's
