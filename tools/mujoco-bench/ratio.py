@@ -7,6 +7,7 @@ summary.json written; `--no-plot`) against MuJoCo stepping the same chain with R
 
 Usage:
     python3 tools/mujoco-bench/ratio.py --etcoop target/release/etcoop [--rounds 9] [--plant-step 0.001]
+        [--set plant.integrator=dopri5 --set plant.tolerance=1e-6]
 """
 import argparse
 import os
@@ -20,9 +21,11 @@ import mujoco
 import passive_chain
 
 
-def etcoop_cpu(exe, step, out):
+def etcoop_cpu(exe, step, out, extra):
     args = [exe, "run", "paper-passive", "--set", "duration=6.28", "--set", "plant.min_sigma=1e-9",
             "--set", f"plant_step={step}", "--no-plot", "--out", out]
+    for s in extra:
+        args += ["--set", s]
     p = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     _, status, ru = os.wait4(p.pid, 0)
     if status != 0:
@@ -46,6 +49,7 @@ def main():
     p.add_argument("--etcoop", required=True)
     p.add_argument("--rounds", type=int, default=9)
     p.add_argument("--plant-step", default="0.001")
+    p.add_argument("--set", action="append", default=[], help="more etcoop --set KEY=VALUE (e.g. plant.integrator=dopri5)")
     args = p.parse_args()
     m = mujoco.MjModel.from_xml_string(passive_chain.model_xml())
     d = mujoco.MjData(m)
@@ -53,10 +57,10 @@ def main():
     out = tempfile.mkdtemp(prefix="etcoop-ratio-")
     e, j = [], []
     for _ in range(args.rounds):
-        e.append(etcoop_cpu(args.etcoop, args.plant_step, out))
+        e.append(etcoop_cpu(args.etcoop, args.plant_step, out, args.set))
         j.append(mujoco_cpu(m, d, q0, 6280))
     me, mj = statistics.median(e), statistics.median(j)
-    print(f"etcoop (plant_step {args.plant_step} s, whole process): median {me * 1e3:.1f} ms CPU over {args.rounds} runs (min {min(e) * 1e3:.1f})")
+    print(f"etcoop (plant_step {args.plant_step} s {' '.join(args.set)}, whole process): median {me * 1e3:.1f} ms CPU over {args.rounds} runs (min {min(e) * 1e3:.1f})")
     print(f"MuJoCo {mujoco.__version__} (RK4, 1 ms, 6280 steps, stepping only): median {mj * 1e3:.1f} ms CPU (min {min(j) * 1e3:.1f})")
     print(f"ratio MuJoCo / etcoop: {mj / me:.2f} (medians), {min(j) / min(e):.2f} (minima)")
 

@@ -175,3 +175,56 @@ pub fn sigma_min_into(j: &DMatrix<f64>, gram: &mut DMatrix<f64>) -> f64 {
     }
     symmetric_min_eigenvalue_in_place(gram, m).max(0.0).sqrt()
 }
+
+/// Smallest singular value of a 3 × 3 matrix `a` (row-major), in closed form. With
+/// `G = aᵀa` and its eigenvalues `λ₁ ≥ λ₂ ≥ λ₃`: `λ₁` by the trigonometric solution of the
+/// characteristic cubic (Smith 1961; accurate because it is the largest), then the two others from
+/// `λ₂λ₃ = det(a)²/λ₁` and `λ₂ + λ₃ = (c₂ − λ₂λ₃)/λ₁`, where `c₂ = Σ λ_iλ_j` is the sum of the
+/// squared 2 × 2 minors of `a` (Cauchy–Binet), and `λ₃ = λ₂λ₃ / ((s + √(s² − 4p))/2)`: no
+/// cancellation near a singularity. No allocation, no iteration (≈ 200 flops against ≈ 3 k
+/// instructions of an iterative SVD). A zero matrix gives 0.
+pub fn sigma_min_3x3(a: &[[f64; 3]; 3]) -> f64 {
+    let det = a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1])
+        - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0])
+        + a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0]);
+    let mut c2 = 0.0;
+    for (i, j) in [(0, 1), (0, 2), (1, 2)] {
+        for (k, l) in [(0, 1), (0, 2), (1, 2)] {
+            let m = a[i][k] * a[j][l] - a[i][l] * a[j][k];
+            c2 += m * m;
+        }
+    }
+    let mut g = [[0.0; 3]; 3];
+    for (r, gr) in g.iter_mut().enumerate() {
+        for (c, v) in gr.iter_mut().enumerate() {
+            *v = a[0][r] * a[0][c] + a[1][r] * a[1][c] + a[2][r] * a[2][c];
+        }
+    }
+    let p1 = g[0][1] * g[0][1] + g[0][2] * g[0][2] + g[1][2] * g[1][2];
+    let q = (g[0][0] + g[1][1] + g[2][2]) / 3.0;
+    let (d0, d1, d2) = (g[0][0] - q, g[1][1] - q, g[2][2] - q);
+    let p2 = d0 * d0 + d1 * d1 + d2 * d2 + 2.0 * p1;
+    let l1 = if p2 <= 0.0 {
+        q
+    } else {
+        let p = (p2 / 6.0).sqrt();
+        // B = (G − q 1) / p, r = det(B) / 2 ∈ [−1, 1].
+        let b = |r: usize, c: usize| (g[r][c] - if r == c { q } else { 0.0 }) / p;
+        let det_b = b(0, 0) * (b(1, 1) * b(2, 2) - b(1, 2) * b(2, 1))
+            - b(0, 1) * (b(1, 0) * b(2, 2) - b(1, 2) * b(2, 0))
+            + b(0, 2) * (b(1, 0) * b(2, 1) - b(1, 1) * b(2, 0));
+        let phi = (0.5 * det_b).clamp(-1.0, 1.0).acos() / 3.0;
+        q + 2.0 * p * phi.cos()
+    };
+    if l1 <= 0.0 {
+        return 0.0;
+    }
+    let prod = det * det / l1;
+    let sum = ((c2 - prod) / l1).max(0.0);
+    let disc = (sum * sum - 4.0 * prod).max(0.0).sqrt();
+    let big = 0.5 * (sum + disc);
+    if big <= 0.0 {
+        return 0.0;
+    }
+    (prod / big).max(0.0).sqrt()
+}

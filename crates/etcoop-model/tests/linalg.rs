@@ -112,3 +112,53 @@ fn sigma_min_into_matches_svd() {
     }
     assert!(worst < 1e-10, "Jacobi σ_min vs SVD: {worst:e}");
 }
+
+/// `sigma_min_3x3` (closed form) against nalgebra's SVD on random, scaled, near-singular and
+/// rank-deficient 3 × 3 matrices.
+#[test]
+fn closed_form_sigma_min_matches_svd() {
+    use etcoop_model::linalg::sigma_min_3x3;
+    let mut x: u64 = 0x2545F4914F6CDD1D;
+    let mut rnd = || {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        (x >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    let mut worst = 0.0f64;
+    for case in 0..20_000 {
+        let mut a = [[0.0; 3]; 3];
+        for r in a.iter_mut() {
+            for v in r.iter_mut() {
+                *v = rnd();
+            }
+        }
+        // Every fourth case near-singular: third row = combination of the first two + tiny.
+        if case % 4 == 1 {
+            let (s, t, e) = (rnd(), rnd(), 10f64.powf(-3.0 - 9.0 * rnd().abs()));
+            for c in 0..3 {
+                a[2][c] = s * a[0][c] + t * a[1][c] + e * rnd();
+            }
+        }
+        let scale = 10f64.powf(3.0 * rnd());
+        for r in a.iter_mut() {
+            for v in r.iter_mut() {
+                *v *= scale;
+            }
+        }
+        let m = nalgebra::Matrix3::from_fn(|r, c| a[r][c]);
+        let sv = m.singular_values();
+        let (smin, smax) = (sv.min(), sv.max());
+        let got = sigma_min_3x3(&a);
+        // Both are backward stable: each is off by a few ulps of σ_max (the SVD's own error,
+        // ≈ 1e-14 σ_max), so the difference is measured against 1e-9 σ_min + 1e-13 σ_max.
+        let err = (got - smin).abs() / (1e-9 * smin + 1e-13 * smax);
+        worst = worst.max(err);
+        assert!(err <= 1.0, "case {case}: {got:e} vs {smin:e} (σ_max {smax:e})");
+    }
+    println!("closed-form σ_min vs SVD: largest difference {worst:.2e} of (1e-9 σ_min + 1e-13 σ_max)");
+    assert_eq!(sigma_min_3x3(&[[0.0; 3]; 3]), 0.0);
+    assert_eq!(sigma_min_3x3(&[[1.0, 0.0, 0.0], [0.0, 2.0, 0.0], [0.0, 0.0, 3.0]]), 1.0);
+    let rank1 = [[1.0, 2.0, 3.0], [2.0, 4.0, 6.0], [-1.0, -2.0, -3.0]];
+    assert!(sigma_min_3x3(&rank1) < 1e-12);
+}

@@ -99,6 +99,13 @@ fn check_timing(spec: &ScenarioSpec) -> Result<(), ScenarioError> {
             ),
         ));
     }
+    let tol = spec.plant.tolerance;
+    if !(1e-14..=1e-2).contains(&tol) {
+        return Err(field(
+            "plant.tolerance",
+            format!("must be in [1e-14, 1e-2] (the dopri5 error tolerance per step), got {tol}"),
+        ));
+    }
     let steps = spec.duration / spec.plant_step;
     if steps > MAX_PLANT_STEPS {
         return Err(field(
@@ -287,6 +294,7 @@ pub fn compile(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
         duration: spec.duration,
         sample_time: spec.sample_time,
         plant_step: spec.plant_step,
+        integrator: spec.plant.method(),
         x0,
         v0: spec.object.initial_velocity,
         reference: spec.reference.clone(),

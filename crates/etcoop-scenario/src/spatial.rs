@@ -455,6 +455,7 @@ pub fn compile_spatial(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
         duration: spec.duration,
         sample_time: spec.sample_time,
         plant_step: spec.plant_step,
+        integrator: spec.plant.method(),
         x0,
         v0,
         reference: spec.reference.clone(),

@@ -200,6 +200,11 @@ pub struct PlantSpec {
     pub engine: Engine,
     /// Options of the rapier engine (`[plant.rapier]`; only with `engine = "rapier"`).
     pub rapier: Option<RapierSpec>,
+    /// How the exact engine is integrated: `rk4` (fixed steps of `plant_step`, the reference)
+    /// or `dopri5` (adaptive Dormand–Prince 5(4), steps of at most `plant_step`).
+    pub integrator: IntegratorKind,
+    /// Error tolerance per step of `dopri5` (per state component `tol (1 + |y_i|)`).
+    pub tolerance: f64,
 }
 
 /// `[plant.rapier]`: the rapier engine's step, solver iterations and weld kind.
@@ -240,6 +245,29 @@ pub enum RapierWeld {
     Impulse,
 }
 
+/// `plant.integrator`.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum IntegratorKind {
+    /// Classical RK4, fixed steps.
+    #[default]
+    Rk4,
+    /// Adaptive Dormand–Prince 5(4).
+    Dopri5,
+}
+
+impl PlantSpec {
+    /// The integration method of this plant section.
+    pub fn method(&self) -> etcoop_sim::integrator::Method {
+        match self.integrator {
+            IntegratorKind::Rk4 => etcoop_sim::integrator::Method::Rk4,
+            IntegratorKind::Dopri5 => etcoop_sim::integrator::Method::Dopri5 {
+                tolerance: self.tolerance,
+            },
+        }
+    }
+}
+
 /// The engine that integrates the plant.
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
 #[serde(rename_all = "kebab-case")]
@@ -263,6 +291,8 @@ impl Default for PlantSpec {
             min_sigma: l.min_sigma,
             engine: Engine::Exact,
             rapier: None,
+            integrator: IntegratorKind::Rk4,
+            tolerance: 1e-10,
         }
     }
 }

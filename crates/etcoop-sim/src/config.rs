@@ -15,8 +15,10 @@ pub struct RunConfig {
     pub duration: f64,
     /// Controller sample period `dt`, s.
     pub sample_time: f64,
-    /// Maximum RK4 step, s.
+    /// Maximum plant integration step, s.
     pub plant_step: f64,
+    /// How the plant is integrated (RK4 by default).
+    pub integrator: crate::integrator::Method,
     /// Initial object pose.
     pub x0: [f64; 3],
     /// Initial object twist.

@@ -6,7 +6,6 @@ use crate::error::SimError;
 use crate::integrator::OdePlant;
 use etcoop_model::algorithms::closed_chain::closed_chain_dynamics;
 use etcoop_model::{SystemData, SystemModel};
-use nalgebra::Matrix3;
 
 /// Thresholds that declare a run diverged.
 #[derive(Clone, Debug, PartialEq)]
@@ -203,9 +202,8 @@ impl Plant {
         }
         for (i, d) in self.ws.arms.iter().enumerate() {
             if self.limits.min_sigma > 0.0 && d.jac.ncols() == 3 {
-                let s = Matrix3::from_fn(|r, c| d.jac[(r, c)])
-                    .singular_values()
-                    .min();
+                let j = std::array::from_fn(|r| std::array::from_fn(|c| d.jac[(r, c)]));
+                let s = etcoop_model::linalg::sigma_min_3x3(&j);
                 if s < self.limits.min_sigma {
                     return Err(SimError::Singular {
                         t,

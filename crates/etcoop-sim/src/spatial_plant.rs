@@ -379,6 +379,7 @@ impl OdePlant for SpatialPlant {
         SpatialPlant::check(self, t, y)?;
         self.check_sigma(t)
     }
+    const PROJECTS: bool = true;
     #[inline]
     fn project(&self, y: &mut [f64]) {
         let nj = self.nj();

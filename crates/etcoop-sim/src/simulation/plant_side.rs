@@ -36,6 +36,9 @@ pub struct PlantSide {
     evaluated: bool,
     /// ... and that evaluation passed the divergence checks.
     checked: bool,
+    /// The held torque before the last offer (to keep the evaluation when a new command
+    /// carries the same bits).
+    tau_prev: Vec<f64>,
 }
 
 impl PlantSide {
@@ -54,7 +57,7 @@ impl PlantSide {
         let trace = Trace::new(names, cfg.rows());
         let row = vec![0.0; trace.ncols()];
         Ok(PlantSide {
-            rk: Rk4::new(plant.state_len(), cfg.plant_step),
+            rk: Rk4::with_method(plant.state_len(), cfg.plant_step, cfg.integrator),
             actuator: Actuator::new(nj),
             sampler: SensorSampler::new(cfg.sensors.noise, cfg.seed, nj, k3),
             f_int: vec![0.0; k3],
@@ -67,6 +70,7 @@ impl PlantSide {
             samples: 0,
             evaluated: false,
             checked: false,
+            tau_prev: vec![0.0; nj],
         })
     }
 
@@ -115,8 +119,16 @@ impl PlantSide {
     /// The actuator receives torque frame `seq` with `payload` (`None` when it can no longer be
     /// recovered). Returns whether it was applied (newer than the held one).
     pub fn apply(&mut self, seq: u64, payload: Option<&[f64]>) -> bool {
+        self.tau_prev.copy_from_slice(self.actuator.tau());
         let applied = self.actuator.offer(seq, payload);
-        if applied {
+        // A newer command with bitwise the same torque (a passive run's zeros) leaves the
+        // evaluation at (t, y, τ) valid: it is a pure function of them.
+        let same = self
+            .tau_prev
+            .iter()
+            .zip(self.actuator.tau())
+            .all(|(a, b)| a.to_bits() == b.to_bits());
+        if applied && !same {
             self.evaluated = false;
             self.checked = false;
         }
