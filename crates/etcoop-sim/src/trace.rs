@@ -89,7 +89,7 @@ impl Trace {
 /// `v` and include the rounding interval's ends for even mantissas; they differ only on an
 /// exact tie between two shortest candidates (Ryū rounds half to even, Rust half up), which
 /// needs 16–17 digits and a value `v = (D + ½)·10^k` exactly: that case is detected with exact
-/// integer arithmetic and, like zero, non-finite and subnormal values, or any case whose check
+/// integer arithmetic and, like non-finite and subnormal values, or any case whose check
 /// would overflow, written by `Display` itself. Checked against `Display` on 10⁶ values
 /// (`tests/trace_format.rs`) and by every built-in's golden digest.
 pub fn push_f64(out: &mut Vec<u8>, v: f64, buf: &mut ryu::Buffer) {
@@ -112,7 +112,11 @@ const POW5: [u128; 56] = {
 fn push_f64_fast(out: &mut Vec<u8>, v: f64, buf: &mut ryu::Buffer) -> bool {
     let bits = v.to_bits();
     let bexp = ((bits >> 52) & 0x7ff) as i32;
-    if v == 0.0 || bexp == 0 || bexp == 0x7ff {
+    if v == 0.0 {
+        out.extend_from_slice(if bits >> 63 == 1 { b"-0" } else { b"0" });
+        return true;
+    }
+    if bexp == 0 || bexp == 0x7ff {
         return false;
     }
     let s = buf.format_finite(v).as_bytes();
