@@ -154,11 +154,19 @@ fn closed_form_sigma_min_matches_svd() {
         // ≈ 1e-14 σ_max), so the difference is measured against 1e-9 σ_min + 1e-13 σ_max.
         let err = (got - smin).abs() / (1e-9 * smin + 1e-13 * smax);
         worst = worst.max(err);
-        assert!(err <= 1.0, "case {case}: {got:e} vs {smin:e} (σ_max {smax:e})");
+        assert!(
+            err <= 1.0,
+            "case {case}: {got:e} vs {smin:e} (σ_max {smax:e})"
+        );
     }
-    println!("closed-form σ_min vs SVD: largest difference {worst:.2e} of (1e-9 σ_min + 1e-13 σ_max)");
+    println!(
+        "closed-form σ_min vs SVD: largest difference {worst:.2e} of (1e-9 σ_min + 1e-13 σ_max)"
+    );
     assert_eq!(sigma_min_3x3(&[[0.0; 3]; 3]), 0.0);
-    assert_eq!(sigma_min_3x3(&[[1.0, 0.0, 0.0], [0.0, 2.0, 0.0], [0.0, 0.0, 3.0]]), 1.0);
+    assert_eq!(
+        sigma_min_3x3(&[[1.0, 0.0, 0.0], [0.0, 2.0, 0.0], [0.0, 0.0, 3.0]]),
+        1.0
+    );
     let rank1 = [[1.0, 2.0, 3.0], [2.0, 4.0, 6.0], [-1.0, -2.0, -3.0]];
     assert!(sigma_min_3x3(&rank1) < 1e-12);
 }

@@ -17,6 +17,8 @@ fn check(v: f64, buf: &mut ryu::Buffer, s: &mut Vec<u8>) -> bool {
 }
 
 #[test]
+// The tie values are written exactly (x.25, x.125): they are the point of the test.
+#[allow(clippy::excessive_precision)]
 fn push_f64_is_display() {
     let mut buf = ryu::Buffer::new();
     let mut s = Vec::new();
