@@ -37,6 +37,7 @@ fn run(plant: PlantKind) -> (Simulation, Vec<u8>) {
         duration: 1.0,
         sample_time: 0.01,
         plant_step: 0.001,
+        integrator: Default::default(),
         x0: [0.15, 0.1, 0.0],
         v0: [0.0; 3],
         reference: None,
