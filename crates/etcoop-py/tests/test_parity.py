@@ -88,10 +88,13 @@ def test_edited_scenario_runs_like_the_cli_with_set(cli, tmp_path):
 def test_load_does_not_alias_and_copies_deeply():
     a = etcoop.load("paper")
     b = a.copy()
-    b["trigger"]["xi"] = 0.9
-    assert a["trigger"]["xi"] != 0.9
+    xi = a["trigger"]["xi"]
+    b["trigger"]["xi"] = xi / 2
+    assert a["trigger"]["xi"] == xi != b["trigger"]["xi"]
     assert a.origin == b.origin == "built-in `paper`"
-    assert a.get_path("arms.1.links.0.mass") == 1.5
+    m = a.get_path("arms.1.links.0.mass")
+    b["arms"][1]["links"][0]["mass"] = 2 * m
+    assert a.get_path("arms.1.links.0.mass") == m
 
 
 SPATIAL = [n for n in BUILTINS if etcoop.Model(n).spatial]
