@@ -69,7 +69,7 @@ def test_lambda_hat_adapts_and_is_a_named_state_part():
     assert np.max(np.abs(sim.lambda_hat - lam0)) > 0
     # Λ̂(0) is the scenario's initial estimate (its value depends on the built-in's
     # initial_estimate/model_error, which change): a fresh simulation starts from the same.
-    np.testing.assert_array_equal(etcoop.Simulation("paper-gains").lambda_hat, lam0)
+    np.testing.assert_array_equal(etcoop.Simulation("paper").lambda_hat, lam0)
     # Controllers without estimates have none.
     assert etcoop.Simulation("paper-passive").lambda_hat is None
 
