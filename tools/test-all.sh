@@ -14,8 +14,10 @@ repo=$PWD
 echo "== cargo test --workspace"
 cargo test --workspace
 
-echo "== cargo build -p etcoop (the CLI the Python parity tests compare with)"
-cargo build -p etcoop
+# `cargo test` built the CLI the Python parity tests compare with (target/debug/etcoop, for the
+# CLI's integration tests); a separate `cargo build -p etcoop` would resolve features for one
+# package only and rebuild every dependency (measured: 3 min 56 s on a clean clone).
+test -x target/debug/etcoop || { echo "target/debug/etcoop was not built by cargo test" >&2; exit 1; }
 
 py=${PYTHON:-python3}
 work=$(mktemp -d)
