@@ -33,6 +33,18 @@ pub struct SpatialStart {
     pub q_guess: Vec<f64>,
 }
 
+/// A local position servo at the actuator of one joint (the paper's likely V-REP setup holds
+/// joints 1 and 5 this way): the applied torque is the held command plus
+/// `−k_p (q − q_0) − k_d q̇`, evaluated at every plant evaluation, with `q_0` the joint's angle
+/// at t = 0. It runs beside the network (no frames), before the effort-limit saturation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct JointServo {
+    /// Stiffness, N·m/rad.
+    pub kp: f64,
+    /// Damping, N·m·s/rad.
+    pub kd: f64,
+}
+
 /// Largest admissible mismatch `|J_i q̇_i − W_iᵀ ν_o|` of the initial velocity (the twist must be
 /// one the chain can follow).
 pub const INITIAL_TWIST_TOLERANCE: f64 = 1e-9;
@@ -55,6 +67,8 @@ pub struct SpatialPlant {
     tau_applied: Vec<f64>,
     effort: Vec<f64>,
     gram: DMatrix<f64>,
+    servos: Vec<Option<JointServo>>,
+    servo_setpoint: Vec<f64>,
 }
 
 impl SpatialPlant {
@@ -89,7 +103,22 @@ impl SpatialPlant {
             tau_applied: vec![0.0; nj],
             effort,
             gram: DMatrix::zeros(nmax, nmax),
+            servos: vec![None; nj],
+            servo_setpoint: vec![0.0; nj],
         }
+    }
+
+    /// Hold some joints with local position servos (Σn entries, `None`: no servo); the
+    /// set-points are the joints' angles in the initial state.
+    pub fn with_servos(mut self, servos: Vec<Option<JointServo>>) -> Self {
+        assert_eq!(servos.len(), self.nj(), "one servo entry per joint");
+        self.servos = servos;
+        self
+    }
+
+    /// The local servos (Σn).
+    pub fn servos(&self) -> &[Option<JointServo>] {
+        &self.servos
     }
 
     /// Total joints `Σn`.
@@ -129,6 +158,7 @@ impl SpatialPlant {
         let nj = self.nj();
         let mut y = vec![0.0; self.state_len()];
         y[..nj].copy_from_slice(q.as_slice());
+        self.servo_setpoint.copy_from_slice(q.as_slice());
         let mut d = self.model.data();
         etcoop_model::spatial::algorithms::arm_terms::arm_terms(
             &self.model,
@@ -187,13 +217,18 @@ impl SpatialPlant {
     }
 
     /// Evaluate the closed-chain dynamics at `(t, y)` with the held torque `tau` (clipped to the
-    /// effort limits); results in `ws`.
+    /// effort limits, after adding the local servos' torques); results in `ws`.
     pub fn evaluate(&mut self, t: f64, y: &[f64], tau: &[f64]) -> Result<(), SimError> {
         self.disturbance.eval(t, &self.dofs, &mut self.tau_d);
-        for ((a, &c), &e) in self.tau_applied.iter_mut().zip(tau).zip(&self.effort) {
-            *a = c.clamp(-e, e);
-        }
         let nj = self.nj();
+        for j in 0..nj {
+            let mut c = tau[j];
+            if let Some(s) = &self.servos[j] {
+                c -= s.kp * (y[j] - self.servo_setpoint[j]) + s.kd * y[nj + j];
+            }
+            let e = self.effort[j];
+            self.tau_applied[j] = c.clamp(-e, e);
+        }
         let (q, qd) = (&y[..nj], &y[nj..2 * nj]);
         let p = Vec3::new(y[2 * nj], y[2 * nj + 1], y[2 * nj + 2]);
         let quat = [y[2 * nj + 3], y[2 * nj + 4], y[2 * nj + 5], y[2 * nj + 6]];

@@ -13,6 +13,7 @@ pub mod algorithms;
 pub mod arm;
 pub mod object;
 pub mod presets;
+pub mod scene;
 pub mod se3;
 pub mod system;
 pub mod urdf;

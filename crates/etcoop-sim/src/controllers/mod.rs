@@ -11,13 +11,16 @@
 //!   integrators).
 pub mod adaptation;
 pub mod adaptive_backstepping;
+pub mod backstepping_steps;
 pub mod et_ac;
 pub mod et_smc;
 pub mod gravity_compensation;
 pub mod object_space;
 pub mod passive;
 pub mod regressor;
+pub mod spatial_backstepping;
 pub mod spatial_gravity_compensation;
+pub mod spatial_task_space;
 
 use crate::error::SimError;
 use nalgebra::DMatrix;

@@ -9,4 +9,6 @@ pub mod gravity;
 pub mod inverse_kinematics;
 pub mod jacobian;
 pub mod jacobian_derivative;
+pub mod reduced_model;
+pub mod regressor;
 pub mod rnea;

@@ -1,0 +1,124 @@
+//! Run the paper's 3-D chain under a 3-D law from the command line (a tuning and inspection
+//! aid; the scenario layer is the supported way): `cargo run --release -p etcoop-sim --example
+//! spatial_run -- [key=value …]` with keys `law` (proposed|auab|ab), `trigger` (tt|lyap),
+//! `dt`, `T`, `xi`, `eps`, `c2`, `c3`, `c1`, `kappa`, `dmax`, `payload` (belief fraction), `gpay`
+//! (payload adaptation gain), `mode` (full|servo), `csv` (write the trace to this file).
+use etcoop_model::spatial::presets::{paper_3d_ik_guess, paper_3d_system};
+use etcoop_model::spatial::se3::Pose;
+use etcoop_sim::controllers::adaptive_backstepping::Variant;
+use etcoop_sim::controllers::spatial_backstepping::{
+    driven_joints, SpatialBackstepping, SpatialBacksteppingParams, SpatialMode,
+};
+use etcoop_sim::disturbance::Disturbance;
+use etcoop_sim::plant::DivergenceLimits;
+use etcoop_sim::reference::Trajectory;
+use etcoop_sim::spatial_plant::{JointServo, SpatialPlant, SpatialStart};
+use etcoop_sim::triggers::lyapunov::{Lyapunov, LyapunovParams};
+use etcoop_sim::triggers::time_triggered::TimeTriggered;
+use etcoop_sim::triggers::TriggerRule;
+use etcoop_sim::{Blocks, RunConfig, Simulation};
+
+fn main() {
+    let args: std::collections::HashMap<String, String> = std::env::args()
+        .skip(1)
+        .filter_map(|a| a.split_once('=').map(|(k, v)| (k.to_string(), v.to_string())))
+        .collect();
+    let get = |k: &str, d: f64| args.get(k).map(|v| v.parse().unwrap()).unwrap_or(d);
+    let mut sys = paper_3d_system();
+    for a in &mut sys.arms {
+        for (j, b) in a.bodies.iter_mut().enumerate() {
+            b.effort_limit = Some(if j < 3 { 50.0 } else { 20.0 });
+        }
+    }
+    let mut p = SpatialBacksteppingParams::default();
+    p.c2 = [get("c2", p.c2[0]); 4];
+    p.c1 = [get("c1", p.c1[0]); 4];
+    p.c3 = get("c3", p.c3);
+    p.kappa = get("kappa", p.kappa);
+    p.damping_max = get("dmax", p.damping_max);
+    p.payload_belief = get("payload", p.payload_belief);
+    p.adaptation.payload = get("gpay", p.adaptation.payload);
+    p.force.kfi = get("kfi", p.force.kfi);
+    p.force.kfp = get("kfp", p.force.kfp);
+    let mode = args.get("mode").map(|s| s.as_str()).unwrap_or("full");
+    p.mode = if mode == "servo" { SpatialMode::WristServo } else { SpatialMode::Full };
+    let variant = match args.get("law").map(|s| s.as_str()).unwrap_or("proposed") {
+        "ab" => Variant::Ab,
+        "auab" => Variant::Auab,
+        _ => Variant::Proposed,
+    };
+    let dt = get("dt", 0.05);
+    let duration = get("T", 6.3);
+    let trigger: Box<dyn TriggerRule> = match args.get("trigger").map(|s| s.as_str()).unwrap_or("lyap") {
+        "tt" => Box::new(TimeTriggered),
+        _ => Box::new(Lyapunov::new(LyapunovParams {
+            xi: get("xi", 0.9),
+            epsilon: get("eps", 1e-3),
+            xi_f: get("xif", 0.3),
+            epsilon_f: get("epsf", 0.5),
+            ..Default::default()
+        })),
+    };
+    let start = SpatialStart {
+        pose: Pose::from_translation([0.15, 0.0, 0.1]),
+        twist: [0.0; 6],
+        q_guess: paper_3d_ik_guess(),
+    };
+    let mut plant = SpatialPlant::new(sys.clone(), Disturbance::None, DivergenceLimits::default(), start);
+    if p.mode == SpatialMode::WristServo {
+        let kp = get("skp", 200.0);
+        let kd = get("skd", 5.0);
+        let servos = driven_joints(&sys, SpatialMode::WristServo)
+            .iter()
+            .map(|d| if *d { None } else { Some(JointServo { kp, kd }) })
+            .collect();
+        plant = plant.with_servos(servos);
+    }
+    let cfg = RunConfig {
+        scenario: "paper-3d".into(),
+        duration,
+        sample_time: dt,
+        plant_step: 0.001,
+        x0: [0.15, 0.1, 0.0],
+        v0: [0.0; 3],
+        reference: Some(Trajectory::Lemniscate { center: [0.1, 0.1], amplitude: 0.05, rate: 1.0, phi: 0.0 }),
+        continuous: false,
+        trigger_reference: Default::default(),
+        sensors: Default::default(),
+        seed: 1,
+    };
+    let ctrl = SpatialBackstepping::new(variant, p, sys);
+    let blocks = Blocks {
+        controller: Box::new(ctrl),
+        trigger,
+        channel: Box::new(etcoop_net::ideal::IdealChannel::new()),
+    };
+    let t0 = std::time::Instant::now();
+    let mut sim = Simulation::new(cfg, plant, blocks).expect("start");
+    sim.run();
+    let err = sim.error().map(|e| e.to_string());
+    let (out, comm) = sim.finish();
+    let m = etcoop_sim::metrics::compute(&out.trace, dt, 2.0, comm.payload_bits, 10);
+    let tr = &out.trace;
+    // roll from the quaternion, max |ϱ| after 2 s; and mass estimate at the end.
+    let (cw, cx, cy, cz) = (tr.col_index("quat_w").unwrap(), tr.col_index("quat_x").unwrap(), tr.col_index("quat_y").unwrap(), tr.col_index("quat_z").unwrap());
+    let ct = tr.col_index("t").unwrap();
+    let mut roll_max: f64 = 0.0;
+    for r in 0..tr.nrows() {
+        let row = tr.row(r);
+        if row[ct] < 2.0 { continue; }
+        let rm = etcoop_model::spatial::se3::quat_to_rotation([row[cw], row[cx], row[cy], row[cz]]);
+        roll_max = roll_max.max((-rm[(1, 2)]).atan2(rm[(1, 1)]).abs());
+    }
+    println!(
+        "{}: status {:?} {:?}; max|e| after 2 s = ({:.3} mm, {:.3} mm, {:.3} mrad), roll {:.3} mrad; IAV ({:.3}, {:.3}, {:.3}) mm·s; N = {} / {} (saving {:.1} %), inter-event mean {:.3} s min {:.3}; FI RMS after 2 s {:.3} N; wall {:.2} s",
+        mode, out.summary.diverged, err,
+        1e3 * m.max_error_after_window[0], 1e3 * m.max_error_after_window[1], 1e3 * m.max_error_after_window[2], 1e3 * roll_max,
+        1e3 * m.iav_error[0], 1e3 * m.iav_error[1], 1e3 * m.iav_error[2],
+        m.transmissions, m.transmissions_tt, 100.0 * m.bandwidth_saving, m.inter_event.mean_s, m.inter_event.min_s,
+        m.internal_force_rms_after_window, t0.elapsed().as_secs_f64()
+    );
+    if let Some(path) = args.get("csv") {
+        tr.write_csv(std::fs::File::create(path).unwrap()).unwrap();
+    }
+}
