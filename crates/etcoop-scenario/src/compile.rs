@@ -668,6 +668,12 @@ fn check_controller(c: &ControllerSpec) -> Result<(), ScenarioError> {
         }
         ControllerSpec::EtSmc(p) => check_smc(p),
         ControllerSpec::EtAc(p) => check_ac(p),
+        ControllerSpec::Proposed3d(_) | ControllerSpec::Auab3d(_) | ControllerSpec::Ab3d(_) => {
+            Err(field(
+                "controller.kind",
+                "drives spatial arms only (the 3-D chain of theory §12); a planar scenario uses `proposed`, `auab`, `ab`",
+            ))
+        }
         ControllerSpec::GravityCompensation { model_error } => {
             if !model_error.is_finite() || *model_error <= -1.0 {
                 return Err(field(
@@ -710,7 +716,8 @@ impl Compiled {
                     self.spec.disturbance.clone(),
                     self.limits.clone(),
                     s.start.clone(),
-                );
+                )
+                .with_servos(crate::spatial::servos(&self.spec.controller, &s.model));
                 match &s.rapier {
                     Some(o) => {
                         etcoop_sim::rapier_plant::RapierSpatialPlant::new(exact, o.clone()).into()
@@ -735,6 +742,9 @@ impl Compiled {
     /// A fresh controller for this scenario.
     pub fn controller(&self) -> Box<dyn Controller> {
         if let Some(s) = &self.spatial {
+            if let Some(c) = crate::spatial::controller_3d(&self.spec.controller, &s.model) {
+                return c;
+            }
             return match &self.spec.controller {
                 ControllerSpec::GravityCompensation { model_error } => Box::new(
                     etcoop_sim::controllers::spatial_gravity_compensation::SpatialGravityCompensation::new(
@@ -763,6 +773,10 @@ impl Compiled {
                 let b = belief(&self.model, &self.spec.belief, p.model_error);
                 Box::new(etcoop_sim::controllers::et_ac::EtAc::new(p, b))
             }
+            // check_controller rejects the 3-D laws in planar scenarios.
+            ControllerSpec::Proposed3d(_)
+            | ControllerSpec::Auab3d(_)
+            | ControllerSpec::Ab3d(_) => Box::new(Passive),
         }
     }
 
@@ -793,6 +807,9 @@ impl Compiled {
             }
             ControllerSpec::EtSmc(p) => p.model_error,
             ControllerSpec::EtAc(p) => p.model_error,
+            ControllerSpec::Proposed3d(p) | ControllerSpec::Auab3d(p) | ControllerSpec::Ab3d(p) => {
+                p.model_error
+            }
             ControllerSpec::GravityCompensation { model_error } => *model_error,
             ControllerSpec::None => 0.0,
         };

@@ -16,8 +16,9 @@ use etcoop_model::spatial::{SpatialArm, SpatialGrasp, SpatialObject, SpatialSyst
 use etcoop_model::{ModelError, ObjectModel, SystemModel};
 use etcoop_sim::disturbance::Disturbance;
 use etcoop_sim::plant::DivergenceLimits;
+use etcoop_sim::controllers::spatial_backstepping::{SpatialBacksteppingParams, SpatialMode};
 use etcoop_sim::rapier_plant::{RapierError, RapierOptions, Weld};
-use etcoop_sim::spatial_plant::{SpatialPlant, SpatialStart};
+use etcoop_sim::spatial_plant::{JointServo, SpatialPlant, SpatialStart};
 use etcoop_sim::RunConfig;
 
 /// The spatial part of a compiled scenario: the true system and the start.
@@ -382,10 +383,13 @@ pub fn compile_spatial(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
                 ));
             }
         }
+        ControllerSpec::Proposed3d(p) | ControllerSpec::Auab3d(p) | ControllerSpec::Ab3d(p) => {
+            check_3d(p, &model)?
+        }
         _ => {
             return Err(field(
                 "controller.kind",
-                "drives planar arms only; a spatial scenario supports `none` and `gravity-compensation` (the 3-D laws are issue 9)",
+                "drives planar arms only; a spatial scenario supports `none`, `gravity-compensation`, `proposed-3d`, `auab-3d` and `ab-3d`",
             ))
         }
     }
@@ -492,6 +496,125 @@ pub fn compile_spatial(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
     check_reference(&c)?;
     check_trigger_signals(&c)?;
     Ok(c)
+}
+
+/// Validate the parameters of a 3-D backstepping law (field paths under `controller.`).
+fn check_3d(p: &SpatialBacksteppingParams, model: &SpatialSystem) -> Result<(), ScenarioError> {
+    for (n, v) in [("c1", p.c1), ("c2", p.c2)] {
+        for (i, x) in v.iter().enumerate() {
+            positive(&format!("controller.{n}[{i}]"), *x)?;
+        }
+    }
+    positive("controller.c3", p.c3)?;
+    positive("controller.delta", p.delta)?;
+    for (n, v) in [
+        ("kappa", p.kappa),
+        ("damping_max", p.damping_max),
+        ("payload_belief", p.payload_belief),
+        ("adaptation.links", p.adaptation.links),
+        ("adaptation.payload", p.adaptation.payload),
+        ("adaptation.payload_inertia", p.adaptation.payload_inertia),
+        ("adaptation.payload_max[0]", p.adaptation.payload_max[0]),
+        ("adaptation.payload_max[1]", p.adaptation.payload_max[1]),
+        ("force.kfp", p.force.kfp),
+        ("force.kfi", p.force.kfi),
+        ("servo_kp[0]", p.servo_kp[0]),
+        ("servo_kp[1]", p.servo_kp[1]),
+        ("servo_kd[0]", p.servo_kd[0]),
+        ("servo_kd[1]", p.servo_kd[1]),
+    ] {
+        non_negative(&format!("controller.{n}"), v)?;
+    }
+    if !(p.adaptation.bound.is_finite() && (0.0..=1.0).contains(&p.adaptation.bound)) {
+        return Err(field(
+            "controller.adaptation.bound",
+            format!("must be in [0, 1], got {}", p.adaptation.bound),
+        ));
+    }
+    finite("controller.roll_reference", &[p.roll_reference])?;
+    if !p.model_error.is_finite() || p.model_error <= -1.0 {
+        return Err(field(
+            "controller.model_error",
+            format!("must be finite and > -1, got {}", p.model_error),
+        ));
+    }
+    let k6 = 6 * model.n_arms();
+    if !p.force.desired.is_empty() && p.force.desired.len() != k6 {
+        return Err(field(
+            "controller.force.desired",
+            format!("needs {k6} values (6 per arm) or none, got {}", p.force.desired.len()),
+        ));
+    }
+    finite("controller.force.desired", &p.force.desired)?;
+    if model.arms.iter().any(|a| a.dof() < 3) {
+        return Err(field(
+            "arms",
+            "the 3-D laws need arms with at least 3 joints (the wrist-servo mode holds the first and the last)",
+        ));
+    }
+    Ok(())
+}
+
+/// The 3-D law of a spatial scenario's controller section (`None` for the other kinds).
+pub fn controller_3d(
+    c: &ControllerSpec,
+    model: &SpatialSystem,
+) -> Option<Box<dyn etcoop_sim::controllers::Controller>> {
+    use etcoop_sim::controllers::adaptive_backstepping::Variant;
+    use etcoop_sim::controllers::spatial_backstepping::SpatialBackstepping;
+    let (v, p) = match c {
+        ControllerSpec::Proposed3d(p) => (Variant::Proposed, p),
+        ControllerSpec::Auab3d(p) => (Variant::Auab, p),
+        ControllerSpec::Ab3d(p) => (Variant::Ab, p),
+        _ => return None,
+    };
+    Some(Box::new(SpatialBackstepping::new(
+        v,
+        p.clone(),
+        belief_spatial_arms(model, p.model_error),
+    )))
+}
+
+/// The local servos of a spatial scenario's plant: joints 1 and 5 of each arm (the first and the
+/// last) when a 3-D law runs in the wrist-servo mode; none otherwise.
+pub fn servos(c: &ControllerSpec, model: &SpatialSystem) -> Vec<Option<JointServo>> {
+    let nj = model.n_joints();
+    let p = match c {
+        ControllerSpec::Proposed3d(p) | ControllerSpec::Auab3d(p) | ControllerSpec::Ab3d(p)
+            if p.mode == SpatialMode::WristServo =>
+        {
+            p
+        }
+        _ => return vec![None; nj],
+    };
+    let mut out = Vec::with_capacity(nj);
+    for a in &model.arms {
+        let n = a.dof();
+        for j in 0..n {
+            out.push(if j == 0 {
+                Some(JointServo {
+                    kp: p.servo_kp[0],
+                    kd: p.servo_kd[0],
+                })
+            } else if j + 1 == n {
+                Some(JointServo {
+                    kp: p.servo_kp[1],
+                    kd: p.servo_kd[1],
+                })
+            } else {
+                None
+            });
+        }
+    }
+    out
+}
+
+/// The 3-D laws' belief: the arms' masses, inertias and rotor inertias scaled by
+/// `1 + model_error`, the object exact (its belief is the law's `payload_belief`).
+pub fn belief_spatial_arms(model: &SpatialSystem, model_error: f64) -> SpatialSystem {
+    let mut b = belief_spatial(model, model_error);
+    b.object = model.object.clone();
+    b
 }
 
 /// The controller's belief of a spatial system: masses, inertias and rotor inertias (links and

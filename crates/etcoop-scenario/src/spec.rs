@@ -478,6 +478,15 @@ pub enum ControllerSpec {
     EtSmc(etcoop_sim::controllers::et_smc::EtSmcParams),
     /// ET-AC (Xing et al.): object-space Slotine–Li adaptive control.
     EtAc(etcoop_sim::controllers::et_ac::EtAcParams),
+    /// The proposed law on the 3-D chain (spatial scenarios; theory §12).
+    #[serde(rename = "proposed-3d")]
+    Proposed3d(etcoop_sim::controllers::spatial_backstepping::SpatialBacksteppingParams),
+    /// AUAB on the 3-D chain (spatial scenarios).
+    #[serde(rename = "auab-3d")]
+    Auab3d(etcoop_sim::controllers::spatial_backstepping::SpatialBacksteppingParams),
+    /// AB on the 3-D chain (spatial scenarios).
+    #[serde(rename = "ab-3d")]
+    Ab3d(etcoop_sim::controllers::spatial_backstepping::SpatialBacksteppingParams),
 }
 
 /// Expand presets in the value tree (so `--set` can address preset links), then deserialise with
@@ -530,7 +539,12 @@ pub const CONTROLLER_KINDS: Kinds = &[
         "et-ac",
         params::<etcoop_sim::controllers::et_ac::EtAcParams>,
     ),
+    ("proposed-3d", params::<Spatial3d>),
+    ("auab-3d", params::<Spatial3d>),
+    ("ab-3d", params::<Spatial3d>),
 ];
+
+type Spatial3d = etcoop_sim::controllers::spatial_backstepping::SpatialBacksteppingParams;
 
 /// `[trigger]` kinds (one line per [`TriggerSpec`] variant).
 pub const TRIGGER_KINDS: Kinds = &[

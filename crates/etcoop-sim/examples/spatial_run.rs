@@ -18,6 +18,27 @@ use etcoop_sim::triggers::time_triggered::TimeTriggered;
 use etcoop_sim::triggers::TriggerRule;
 use etcoop_sim::{Blocks, RunConfig, Simulation};
 
+/// Logs why the wrapped Lyapunov rule fired (debug aid).
+struct Logged(Lyapunov, bool);
+impl TriggerRule for Logged {
+    fn name(&self) -> String {
+        self.0.name()
+    }
+    fn decide(&mut self, ctx: &etcoop_sim::triggers::TriggerContext, x: &mut [f64]) -> Result<bool, etcoop_sim::SimError> {
+        let fire = self.0.decide(ctx, x)?;
+        if fire && self.1 {
+            if let Some(s) = ctx.signals {
+                let lt = etcoop_sim::triggers::lyapunov::lyapunov_term(ctx, &s.eta_e3, true);
+                let mut buf = Vec::new();
+                let it = etcoop_sim::triggers::lyapunov::internal_term(ctx, &s.internal_map, &mut buf);
+                let em: Vec<String> = (0..ctx.tau.len()).map(|j| format!("{:.2}", ctx.em(j))).collect();
+                println!("t={:.2} lyap {:.3e} xiD {:.3e} |ηe3| {:.2e} |em| {:.2e} int {:.3} ef {:.3} em [{}]", ctx.t, lt, 0.9 * s.dissipation, s.eta_e3.iter().map(|v| v*v).sum::<f64>().sqrt(), ctx.em_norm(), it, s.internal_force_error, em.join(" "));
+            }
+        }
+        Ok(fire)
+    }
+}
+
 fn main() {
     let args: std::collections::HashMap<String, String> = std::env::args()
         .skip(1)
@@ -38,6 +59,7 @@ fn main() {
     p.damping_max = get("dmax", p.damping_max);
     p.payload_belief = get("payload", p.payload_belief);
     p.adaptation.payload = get("gpay", p.adaptation.payload);
+    p.adaptation.payload_inertia = get("gin", p.adaptation.payload_inertia);
     p.force.kfi = get("kfi", p.force.kfi);
     p.force.kfp = get("kfp", p.force.kfp);
     let mode = args.get("mode").map(|s| s.as_str()).unwrap_or("full");
@@ -51,13 +73,14 @@ fn main() {
     let duration = get("T", 6.3);
     let trigger: Box<dyn TriggerRule> = match args.get("trigger").map(|s| s.as_str()).unwrap_or("lyap") {
         "tt" => Box::new(TimeTriggered),
-        _ => Box::new(Lyapunov::new(LyapunovParams {
+        _ => Box::new(Logged(Lyapunov::new(LyapunovParams {
             xi: get("xi", 0.9),
             epsilon: get("eps", 1e-3),
             xi_f: get("xif", 0.3),
             epsilon_f: get("epsf", 0.5),
-            ..Default::default()
-        })),
+            internal_force: get("ifc", 1.0) > 0.0,
+            cauchy_schwarz: get("cs", 1.0) > 0.0,
+        }), get("log", 0.0) > 0.0)),
     };
     let start = SpatialStart {
         pose: Pose::from_translation([0.15, 0.0, 0.1]),
@@ -86,6 +109,7 @@ fn main() {
         trigger_reference: Default::default(),
         sensors: Default::default(),
         seed: 1,
+        kernels: None,
     };
     let ctrl = SpatialBackstepping::new(variant, p, sys);
     let blocks = Blocks {
@@ -95,7 +119,16 @@ fn main() {
     };
     let t0 = std::time::Instant::now();
     let mut sim = Simulation::new(cfg, plant, blocks).expect("start");
+    let np = sim.controller_state_part("lambda_hat").map(|l| l.len()).unwrap_or(0);
+    let mut marks = vec![];
+    for tm in [0.25, 0.5, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0] {
+        sim.run_until(tm);
+        if let Some(l) = sim.controller_state_part("lambda_hat") {
+            marks.push(format!("{tm}:{:.2}", l[np - 7]));
+        }
+    }
     sim.run();
+    println!("m_hat: {}", marks.join(" "));
     let err = sim.error().map(|e| e.to_string());
     let (out, comm) = sim.finish();
     let m = etcoop_sim::metrics::compute(&out.trace, dt, 2.0, comm.payload_bits, 10);

@@ -67,8 +67,10 @@ pub enum SpatialWeighting {
 pub struct SpatialAdaptationParams {
     /// Γ of the arms' parameters (masses, inertias, armatures); 0 freezes them.
     pub links: f64,
-    /// Γ of the object's mass (kg per N·m·rad) and inertia entries; 0 freezes them.
+    /// Γ of the object's mass; 0 freezes it.
     pub payload: f64,
+    /// Γ of the object's inertia entries; 0 freezes them.
+    pub payload_inertia: f64,
     /// Relative band b of the arms' parameters around the belief (`[(1 − b), (1 + b)]`).
     pub bound: f64,
     /// Upper bounds of the object's mass (kg) and inertia entries (kg·m²).
@@ -80,6 +82,7 @@ impl Default for SpatialAdaptationParams {
         SpatialAdaptationParams {
             links: 0.0,
             payload: 2.0,
+            payload_inertia: 0.0,
             bound: 0.5,
             payload_max: [20.0, 1.0],
         }
@@ -119,6 +122,11 @@ pub struct SpatialBacksteppingParams {
     pub force: ForceLoopParams,
     /// Belief error of the arms: masses and inertias × (1 + model_error).
     pub model_error: f64,
+    /// Wrist-servo mode: stiffness of the local servos of joint 1 (base) and joint 5 (roll),
+    /// N·m/rad.
+    pub servo_kp: [f64; 2],
+    /// Wrist-servo mode: damping of the local servos, N·m·s/rad.
+    pub servo_kd: [f64; 2],
 }
 
 impl Default for SpatialBacksteppingParams {
@@ -138,6 +146,8 @@ impl Default for SpatialBacksteppingParams {
             adaptation: SpatialAdaptationParams::default(),
             force: ForceLoopParams::default(),
             model_error: 0.0,
+            servo_kp: [400.0, 20.0],
+            servo_kd: [20.0, 0.5],
         }
     }
 }
@@ -209,7 +219,7 @@ impl SpatialBackstepping {
                 // Mass and principal moments are non-negative; products of inertia are signed.
                 lo[c] = if k <= 3 { 0.0 } else { -max };
                 hi[c] = max;
-                gamma[c] = a.payload;
+                gamma[c] = if k == 0 { a.payload } else { a.payload_inertia };
             }
         }
         let mut theta0 = match p.initial_estimate {

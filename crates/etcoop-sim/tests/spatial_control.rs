@@ -1,0 +1,263 @@
+//! The 3-D laws on the paper's 3-D chain (two SCORBOT-ER VPlus arms, 5 kg bar; theory §12):
+//! - the force loop acts in `ker ηᵀ`: `ηᵀJᵀP u = 0` for any wrench `u` (so it cannot move the
+//!   object), and `(ηᵀ)⁺` inverts `ηᵀ` on the motion part;
+//! - Lyapunov inequality along a time-triggered run (exact belief, adaptation off): the one-step
+//!   decrease `V_{k+1} − V_k ≤ −0.01·dt·min(D_k, D_{k+1})` wherever `V_k` is above the noise floor;
+//! - with the Lyapunov trigger, `V_{k+1} − V_k ≤ −0.01(1 − ξ)·dt·min D` above the ε-ball;
+//! - the wrist-servo mode (joints 1 and 5 held by local servos) tracks too.
+use etcoop_model::spatial::presets::{paper_3d_ik_guess, paper_3d_system};
+use etcoop_model::spatial::se3::Pose;
+use etcoop_sim::controllers::adaptive_backstepping::Variant;
+use etcoop_sim::controllers::spatial_backstepping::{
+    driven_joints, SpatialBackstepping, SpatialBacksteppingParams, SpatialMode,
+};
+use etcoop_sim::controllers::{Controller, Measurement, SpatialMeasurement};
+use etcoop_sim::disturbance::Disturbance;
+use etcoop_sim::plant::DivergenceLimits;
+use etcoop_sim::reference::Trajectory;
+use etcoop_sim::spatial_plant::{JointServo, SpatialPlant, SpatialStart};
+use etcoop_sim::trace::Trace;
+use etcoop_sim::triggers::lyapunov::{Lyapunov, LyapunovParams};
+use etcoop_sim::triggers::time_triggered::TimeTriggered;
+use etcoop_sim::triggers::TriggerRule;
+use etcoop_sim::{Blocks, CommStats, RunConfig, RunOutput, Simulation};
+
+fn system() -> etcoop_model::spatial::SpatialSystem {
+    let mut sys = paper_3d_system();
+    for a in &mut sys.arms {
+        for (j, b) in a.bodies.iter_mut().enumerate() {
+            b.effort_limit = Some(if j < 3 { 50.0 } else { 20.0 });
+        }
+    }
+    sys
+}
+
+fn start() -> SpatialStart {
+    SpatialStart {
+        pose: Pose::from_translation([0.15, 0.0, 0.1]),
+        twist: [0.0; 6],
+        q_guess: paper_3d_ik_guess(),
+    }
+}
+
+fn run(
+    p: SpatialBacksteppingParams,
+    trigger: Box<dyn TriggerRule>,
+    dt: f64,
+    duration: f64,
+) -> (RunOutput, CommStats) {
+    let sys = system();
+    let mut plant = SpatialPlant::new(
+        sys.clone(),
+        Disturbance::None,
+        DivergenceLimits::default(),
+        start(),
+    );
+    if p.mode == SpatialMode::WristServo {
+        let servos = sys
+            .arms
+            .iter()
+            .flat_map(|a| {
+                let n = a.dof();
+                (0..n).map(move |j| {
+                    if j == 0 {
+                        Some(JointServo {
+                            kp: p.servo_kp[0],
+                            kd: p.servo_kd[0],
+                        })
+                    } else if j + 1 == n {
+                        Some(JointServo {
+                            kp: p.servo_kp[1],
+                            kd: p.servo_kd[1],
+                        })
+                    } else {
+                        None
+                    }
+                })
+            })
+            .collect();
+        plant = plant.with_servos(servos);
+    }
+    let cfg = RunConfig {
+        scenario: "paper-3d".into(),
+        duration,
+        sample_time: dt,
+        plant_step: 0.001,
+        x0: [0.15, 0.1, 0.0],
+        v0: [0.0; 3],
+        reference: Some(Trajectory::Lemniscate {
+            center: [0.1, 0.1],
+            amplitude: 0.05,
+            rate: 1.0,
+            phi: 0.0,
+        }),
+        continuous: false,
+        trigger_reference: Default::default(),
+        sensors: Default::default(),
+        seed: 1,
+        kernels: None,
+    };
+    let blocks = Blocks {
+        controller: Box::new(SpatialBackstepping::new(Variant::Proposed, p, sys)),
+        trigger,
+        channel: Box::new(etcoop_net::ideal::IdealChannel::new()),
+    };
+    let mut sim = Simulation::new(cfg, plant, blocks).expect("start");
+    sim.run();
+    sim.finish()
+}
+
+fn col(t: &Trace, n: &str) -> Vec<f64> {
+    t.column(n).unwrap_or_else(|| panic!("no column {n}"))
+}
+
+fn exact() -> SpatialBacksteppingParams {
+    let mut p = SpatialBacksteppingParams {
+        payload_belief: 1.0,
+        ..Default::default()
+    };
+    p.adaptation.payload = 0.0;
+    p.adaptation.links = 0.0;
+    p
+}
+
+#[test]
+fn force_loop_is_in_the_null_space_of_eta_transpose() {
+    let sys = system();
+    let mut plant = SpatialPlant::new(
+        sys.clone(),
+        Disturbance::None,
+        DivergenceLimits::default(),
+        start(),
+    );
+    let y = plant.initial_state().unwrap();
+    let (q, qd, x, nu) = plant.split(&y);
+    let wrench = vec![0.0; 12];
+    let m = Measurement {
+        t: 0.0,
+        q,
+        qd,
+        xo: [0.15, 0.1, 0.0],
+        xod: [0.0; 3],
+        wrench: &wrench,
+        spatial: Some(SpatialMeasurement {
+            position: [x.translation.x, x.translation.y, x.translation.z],
+            quaternion: plant.quaternion(&y),
+            twist: nu,
+        }),
+    };
+    for mode in [SpatialMode::Full, SpatialMode::WristServo] {
+        let p = SpatialBacksteppingParams {
+            mode,
+            ..exact()
+        };
+        let mut c = SpatialBackstepping::new(Variant::Proposed, p, sys.clone());
+        let mut state = vec![0.0; c.state_len()];
+        c.init_state(&mut state);
+        let mut tau = vec![0.0; 10];
+        let r = etcoop_sim::controllers::Reference::default();
+        c.update(&m, Some(&r), &mut state, 0.01, &mut tau).unwrap();
+        let ts = c.task_space();
+        let md = ts.dim();
+        let mut worst: f64 = 0.0;
+        let mut worst_pinv: f64 = 0.0;
+        for k in 0..12 {
+            let mut u = vec![0.0; 12];
+            u[k] = 1.0;
+            let pu: Vec<f64> = (0..12)
+                .map(|r| (0..12).map(|c| ts.proj[(r, c)] * u[c]).sum())
+                .collect();
+            let mut t = vec![0.0; 10];
+            ts.jt_mul(&pu, &mut t);
+            for a in 0..md {
+                let v: f64 = (0..10).map(|j| ts.rd.eta[(j, a)] * t[j]).sum();
+                worst = worst.max(v.abs());
+            }
+        }
+        let driven = driven_joints(&sys, mode);
+        for a in 0..md {
+            let mut e = [0.0; 4];
+            e[a] = 1.0;
+            let mut t = vec![0.0; 10];
+            let mut ts2 = ts.clone();
+            ts2.eta_t_pinv_mul(&e, &mut t);
+            for b in 0..md {
+                let v: f64 = (0..10).map(|j| ts.rd.eta[(j, b)] * t[j]).sum();
+                worst_pinv = worst_pinv.max((v - if a == b { 1.0 } else { 0.0 }).abs());
+            }
+            for j in 0..10 {
+                if !driven[j] {
+                    assert_eq!(t[j], 0.0, "(ηᵀ)⁺ drives a servo joint");
+                }
+            }
+        }
+        println!("{mode:?}: |ηᵀJᵀPu| ≤ {worst:.2e}, |ηᵀ(ηᵀ)⁺ − 1| ≤ {worst_pinv:.2e}");
+        assert!(worst < 1e-10 && worst_pinv < 1e-10);
+    }
+}
+
+/// Time-triggered, payload known, adaptation off, sampled at 0.01 s: the derivation predicts
+/// `V̇ ≤ −D`; checked per sample above the floor `V ≥ 1e-7 V_0`.
+#[test]
+fn lyapunov_decrease_time_triggered_3d() {
+    let (out, _) = run(exact(), Box::new(TimeTriggered), 0.01, 6.28);
+    assert!(!out.summary.diverged, "{:?}", out.summary.divergence_reason);
+    let v = col(&out.trace, "V");
+    let d = col(&out.trace, "D");
+    let dt = 0.01;
+    let (mut checked, mut worst) = (0, f64::NEG_INFINITY);
+    for k in 0..v.len() - 1 {
+        if v[k] < 1e-7 * v[0] {
+            continue;
+        }
+        checked += 1;
+        let ratio = (v[k + 1] - v[k]) / (dt * d[k].min(d[k + 1]));
+        worst = worst.max(ratio);
+        assert!(
+            ratio <= -0.01,
+            "k = {k}: ΔV = {:.3e}, dt·min D = {:.3e} (V = {:.3e})",
+            v[k + 1] - v[k],
+            dt * d[k].min(d[k + 1]),
+            v[k]
+        );
+    }
+    println!(
+        "3-D TT: {checked} samples checked, worst ΔV/(dt·min D) = {worst:.3}, V {:.3e} -> {:.3e}",
+        v[0],
+        v[v.len() - 1]
+    );
+    assert!(checked >= 10);
+}
+
+/// Lyapunov trigger (ξ = 0.9): `V_{k+1} − V_k ≤ −0.01(1 − ξ)·dt·min D` while `V_k ≥ V_ball`.
+#[test]
+fn lyapunov_between_events_bound_3d() {
+    let xi = 0.9;
+    let (out, comm) = run(
+        exact(),
+        Box::new(Lyapunov::new(LyapunovParams {
+            xi,
+            ..Default::default()
+        })),
+        0.01,
+        6.28,
+    );
+    assert!(!out.summary.diverged, "{:?}", out.summary.divergence_reason);
+    assert!(comm.transmissions < 628);
+    let v = col(&out.trace, "V");
+    let d = col(&out.trace, "D");
+    let dt = 0.01;
+    let ball = 1e-4 * v[0];
+    let mut worst = f64::NEG_INFINITY;
+    for k in 0..v.len() - 1 {
+        if v[k] >= ball {
+            let ratio = (v[k + 1] - v[k]) / ((1.0 - xi) * dt * d[k].min(d[k + 1]));
+            worst = worst.max(ratio);
+            assert!(ratio <= -0.01, "k = {k}: ratio {ratio:.3}");
+        }
+    }
+    println!(
+        "3-D Lyapunov rule: N = {}, worst ΔV/((1 − ξ)dt·min D) above V = {ball:.2e}: {worst:.3}",
+        comm.transmissions
+    );
+}
