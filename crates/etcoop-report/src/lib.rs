@@ -13,6 +13,7 @@
 //! | [`event_raster`] | one row per label, a tick at each instant (triggering instants of several controllers) |
 //! | [`schedule_plot`] | TrueTime-style schedule: one row per task or link, a trace at three heights (idle / waiting / running) over a time window |
 //! | [`band_plot`] | mean line with a shaded band (mean ± std, min–max over seeds) vs a swept parameter, several [`BandCurve`]s |
+//! | [`scene3d`] | a 3-D scene (arms, object, paths) as an orthographic projection from a [`Camera`] |
 //! | [`markdown_table`] | a pipe table from already formatted cells |
 //! | [`fmt_num`] | compact number formatting with `sig` significant digits, scientific when very small/large |
 //!
@@ -67,6 +68,7 @@ mod frame;
 mod histogram;
 mod legend;
 mod palette;
+mod scene3d;
 mod schedule_plot;
 mod table;
 
@@ -77,5 +79,6 @@ pub use event_raster::event_raster;
 pub use figure::{figure, Panel, Series, Style};
 pub use histogram::histogram;
 pub use palette::PALETTE;
+pub use scene3d::{scene3d, Camera, Polyline3};
 pub use schedule_plot::{schedule_plot, Level, ScheduleRow};
 pub use table::{fmt_num, markdown_table};
