@@ -35,7 +35,9 @@ const G: f64 = 9.8;
 fn theta(arm: &SpatialArm) -> DVector<f64> {
     DVector::from_iterator(
         BODY_PARAMS * arm.dof(),
-        arm.bodies.iter().flat_map(|b| body_parameters(b).into_iter()),
+        arm.bodies
+            .iter()
+            .flat_map(|b| body_parameters(b).into_iter()),
     )
 }
 
@@ -121,7 +123,14 @@ fn left_null(j: &DMatrix<f64>) -> DVector<f64> {
 }
 
 /// `C̄ = ηᵀ(M_rη̇ + C_rη) + Sᵀ(M_oṠ + C_oS)` column by column from the drift.
-fn cbar(sys: &SpatialSystem, e: &mut Eval, q: &[f64], qd: &[f64], x: &Pose, nu: &[f64; 6]) -> DMatrix<f64> {
+fn cbar(
+    sys: &SpatialSystem,
+    e: &mut Eval,
+    q: &[f64],
+    qd: &[f64],
+    x: &Pose,
+    nu: &[f64; 6],
+) -> DMatrix<f64> {
     let nj = sys.n_joints();
     let m = 4;
     let mut mr = DMatrix::zeros(nj, nj);
@@ -202,17 +211,18 @@ fn reduced_model_on_the_paper_chain() {
         }
         t
     };
-    let (mut w_con, mut w_ts, mut w_pinv, mut w_kera, mut w_fd, mut w_fds, mut w_sym, mut w_skew, mut w_dyn): (
-        f64,
-        f64,
-        f64,
-        f64,
-        f64,
-        f64,
-        f64,
-        f64,
-        f64,
-    ) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+    let (
+        mut w_con,
+        mut w_ts,
+        mut w_pinv,
+        mut w_kera,
+        mut w_fd,
+        mut w_fds,
+        mut w_sym,
+        mut w_skew,
+        mut w_dyn,
+    ): (f64, f64, f64, f64, f64, f64, f64, f64, f64) =
+        (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
     let mut min_eig = f64::INFINITY;
     for step in 0..400 {
         if step % 40 == 0 {
@@ -235,8 +245,30 @@ fn reduced_model_on_the_paper_chain() {
                 4,
                 6,
                 &[
-                    1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
-                    0.0, -1.0, 0.0, 0.0, 0.0, 0.0, phi.cos(), 0.0, phi.sin(),
+                    1.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    1.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    -1.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    phi.cos(),
+                    0.0,
+                    phi.sin(),
                 ],
             );
             w_ts = w_ts.max((&t * &s - DMatrix::identity(4, 4)).abs().max());
@@ -280,7 +312,9 @@ fn reduced_model_on_the_paper_chain() {
                 a[0],
                 a[2],
                 -a[4],
-                phi.cos() * a[3] + phi.sin() * a[5] + (-nu[4]) * (-phi.sin() * nu[3] + phi.cos() * nu[5]),
+                phi.cos() * a[3]
+                    + phi.sin() * a[5]
+                    + (-nu[4]) * (-phi.sin() * nu[3] + phi.cos() * nu[5]),
             ]);
             let xi_d = DVector::from_column_slice(&[
                 nu[0],
@@ -297,7 +331,14 @@ fn reduced_model_on_the_paper_chain() {
                 gravity_torque(&sys.arms[i], &mut d, sys.gravity);
                 gr.rows_mut(o, 5).copy_from(&d.gravity);
             }
-            let go = DVector::from_column_slice(&[0.0, 0.0, sys.object.mass * sys.gravity, 0.0, 0.0, 0.0]);
+            let go = DVector::from_column_slice(&[
+                0.0,
+                0.0,
+                sys.object.mass * sys.gravity,
+                0.0,
+                0.0,
+                0.0,
+            ]);
             let gbar = e.rd.eta.transpose() * gr + s.transpose() * go;
             let lhs = &e.rd.mbar * xi_dd + &cb * xi_d + gbar;
             let rhs = e.rd.eta.transpose() * DVector::from_column_slice(&tau);
@@ -306,13 +347,25 @@ fn reduced_model_on_the_paper_chain() {
         // RK2 (midpoint) step of the closed chain.
         let mut ws2 = sys.data();
         closed_chain_dynamics(&sys, &mut ws2, &y_q, &y_qd, &x, &nu, &tau, &vec![0.0; nj]).unwrap();
-        let qm: Vec<f64> = y_q.iter().zip(&y_qd).map(|(a, b)| a + 0.5 * h_int * b).collect();
-        let qdm: Vec<f64> = y_qd.iter().zip(&ws2.qdd).map(|(a, b)| a + 0.5 * h_int * b).collect();
+        let qm: Vec<f64> = y_q
+            .iter()
+            .zip(&y_qd)
+            .map(|(a, b)| a + 0.5 * h_int * b)
+            .collect();
+        let qdm: Vec<f64> = y_qd
+            .iter()
+            .zip(&ws2.qdd)
+            .map(|(a, b)| a + 0.5 * h_int * b)
+            .collect();
         let xm = advance(&x, &nu, 0.5 * h_int);
         let num: [f64; 6] = std::array::from_fn(|c| nu[c] + 0.5 * h_int * ws2.xodd[c]);
         closed_chain_dynamics(&sys, &mut ws2, &qm, &qdm, &xm, &num, &tau, &vec![0.0; nj]).unwrap();
         y_q = y_q.iter().zip(&qdm).map(|(a, b)| a + h_int * b).collect();
-        y_qd = y_qd.iter().zip(&ws2.qdd).map(|(a, b)| a + h_int * b).collect();
+        y_qd = y_qd
+            .iter()
+            .zip(&ws2.qdd)
+            .map(|(a, b)| a + h_int * b)
+            .collect();
         x = advance(&x, &num, h_int);
         nu = std::array::from_fn(|c| nu[c] + h_int * ws2.xodd[c]);
         let _ = Vector6::<f64>::zeros();
@@ -321,7 +374,10 @@ fn reduced_model_on_the_paper_chain() {
         "reduced model: |Jη − WᵀS| {w_con:.1e}, |TS − 1| {w_ts:.1e}, |J⁺WᵀS − η| {w_pinv:.1e}, |AS|, |S_vy| {w_kera:.1e}, drift vs FD (η̇v {w_fd:.1e}, Ṡv {w_fds:.1e}), |M̄ − M̄ᵀ| {w_sym:.1e}, λ_min(M̄) {min_eig:.3}, skew(Ṁ̄ − 2C̄) {w_skew:.1e}, reduced vs closed-chain dynamics {w_dyn:.1e} rel"
     );
     assert!(w_con < 1e-10 && w_ts < 1e-12 && w_pinv < 1e-9 && w_kera < 1e-8);
-    assert!(w_fd < 1e-5 && w_fds < 1e-5, "drift vs FD: {w_fd:e} {w_fds:e}");
+    assert!(
+        w_fd < 1e-5 && w_fds < 1e-5,
+        "drift vs FD: {w_fd:e} {w_fds:e}"
+    );
     assert!(w_sym < 1e-12 && min_eig > 0.0);
     assert!(w_skew < 1e-5, "skew {w_skew:e}");
     assert!(w_dyn < 1e-6, "reduced dynamics {w_dyn:e}");

@@ -774,9 +774,9 @@ impl Compiled {
                 Box::new(etcoop_sim::controllers::et_ac::EtAc::new(p, b))
             }
             // check_controller rejects the 3-D laws in planar scenarios.
-            ControllerSpec::Proposed3d(_)
-            | ControllerSpec::Auab3d(_)
-            | ControllerSpec::Ab3d(_) => Box::new(Passive),
+            ControllerSpec::Proposed3d(_) | ControllerSpec::Auab3d(_) | ControllerSpec::Ab3d(_) => {
+                Box::new(Passive)
+            }
         }
     }
 

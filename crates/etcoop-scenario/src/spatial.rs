@@ -14,9 +14,9 @@ use etcoop_model::spatial::presets::scorbot_er_vplus;
 use etcoop_model::spatial::se3::{rpy_to_rotation, Mat3, Pose, Vec3};
 use etcoop_model::spatial::{SpatialArm, SpatialGrasp, SpatialObject, SpatialSystem};
 use etcoop_model::{ModelError, ObjectModel, SystemModel};
+use etcoop_sim::controllers::spatial_backstepping::{SpatialBacksteppingParams, SpatialMode};
 use etcoop_sim::disturbance::Disturbance;
 use etcoop_sim::plant::DivergenceLimits;
-use etcoop_sim::controllers::spatial_backstepping::{SpatialBacksteppingParams, SpatialMode};
 use etcoop_sim::rapier_plant::{RapierError, RapierOptions, Weld};
 use etcoop_sim::spatial_plant::{JointServo, SpatialPlant, SpatialStart};
 use etcoop_sim::RunConfig;
@@ -542,7 +542,10 @@ fn check_3d(p: &SpatialBacksteppingParams, model: &SpatialSystem) -> Result<(), 
     if !p.force.desired.is_empty() && p.force.desired.len() != k6 {
         return Err(field(
             "controller.force.desired",
-            format!("needs {k6} values (6 per arm) or none, got {}", p.force.desired.len()),
+            format!(
+                "needs {k6} values (6 per arm) or none, got {}",
+                p.force.desired.len()
+            ),
         ));
     }
     finite("controller.force.desired", &p.force.desired)?;

@@ -24,14 +24,21 @@ impl TriggerRule for Logged {
     fn name(&self) -> String {
         self.0.name()
     }
-    fn decide(&mut self, ctx: &etcoop_sim::triggers::TriggerContext, x: &mut [f64]) -> Result<bool, etcoop_sim::SimError> {
+    fn decide(
+        &mut self,
+        ctx: &etcoop_sim::triggers::TriggerContext,
+        x: &mut [f64],
+    ) -> Result<bool, etcoop_sim::SimError> {
         let fire = self.0.decide(ctx, x)?;
         if fire && self.1 {
             if let Some(s) = ctx.signals {
                 let lt = etcoop_sim::triggers::lyapunov::lyapunov_term(ctx, &s.eta_e3, true);
                 let mut buf = Vec::new();
-                let it = etcoop_sim::triggers::lyapunov::internal_term(ctx, &s.internal_map, &mut buf);
-                let em: Vec<String> = (0..ctx.tau.len()).map(|j| format!("{:.2}", ctx.em(j))).collect();
+                let it =
+                    etcoop_sim::triggers::lyapunov::internal_term(ctx, &s.internal_map, &mut buf);
+                let em: Vec<String> = (0..ctx.tau.len())
+                    .map(|j| format!("{:.2}", ctx.em(j)))
+                    .collect();
                 println!("t={:.2} lyap {:.3e} xiD {:.3e} |ηe3| {:.2e} |em| {:.2e} int {:.3} ef {:.3} em [{}]", ctx.t, lt, 0.9 * s.dissipation, s.eta_e3.iter().map(|v| v*v).sum::<f64>().sqrt(), ctx.em_norm(), it, s.internal_force_error, em.join(" "));
             }
         }
@@ -42,7 +49,10 @@ impl TriggerRule for Logged {
 fn main() {
     let args: std::collections::HashMap<String, String> = std::env::args()
         .skip(1)
-        .filter_map(|a| a.split_once('=').map(|(k, v)| (k.to_string(), v.to_string())))
+        .filter_map(|a| {
+            a.split_once('=')
+                .map(|(k, v)| (k.to_string(), v.to_string()))
+        })
         .collect();
     let get = |k: &str, d: f64| args.get(k).map(|v| v.parse().unwrap()).unwrap_or(d);
     let mut sys = paper_3d_system();
@@ -63,7 +73,11 @@ fn main() {
     p.force.kfi = get("kfi", p.force.kfi);
     p.force.kfp = get("kfp", p.force.kfp);
     let mode = args.get("mode").map(|s| s.as_str()).unwrap_or("full");
-    p.mode = if mode == "servo" { SpatialMode::WristServo } else { SpatialMode::Full };
+    p.mode = if mode == "servo" {
+        SpatialMode::WristServo
+    } else {
+        SpatialMode::Full
+    };
     let variant = match args.get("law").map(|s| s.as_str()).unwrap_or("proposed") {
         "ab" => Variant::Ab,
         "auab" => Variant::Auab,
@@ -71,29 +85,44 @@ fn main() {
     };
     let dt = get("dt", 0.05);
     let duration = get("T", 6.3);
-    let trigger: Box<dyn TriggerRule> = match args.get("trigger").map(|s| s.as_str()).unwrap_or("lyap") {
-        "tt" => Box::new(TimeTriggered),
-        _ => Box::new(Logged(Lyapunov::new(LyapunovParams {
-            xi: get("xi", 0.9),
-            epsilon: get("eps", 1e-3),
-            xi_f: get("xif", 0.3),
-            epsilon_f: get("epsf", 0.5),
-            internal_force: get("ifc", 1.0) > 0.0,
-            cauchy_schwarz: get("cs", 1.0) > 0.0,
-        }), get("log", 0.0) > 0.0)),
-    };
+    let trigger: Box<dyn TriggerRule> =
+        match args.get("trigger").map(|s| s.as_str()).unwrap_or("lyap") {
+            "tt" => Box::new(TimeTriggered),
+            _ => Box::new(Logged(
+                Lyapunov::new(LyapunovParams {
+                    xi: get("xi", 0.9),
+                    epsilon: get("eps", 1e-3),
+                    xi_f: get("xif", 0.3),
+                    epsilon_f: get("epsf", 0.5),
+                    internal_force: get("ifc", 1.0) > 0.0,
+                    cauchy_schwarz: get("cs", 1.0) > 0.0,
+                }),
+                get("log", 0.0) > 0.0,
+            )),
+        };
     let start = SpatialStart {
         pose: Pose::from_translation([0.15, 0.0, 0.1]),
         twist: [0.0; 6],
         q_guess: paper_3d_ik_guess(),
     };
-    let mut plant = SpatialPlant::new(sys.clone(), Disturbance::None, DivergenceLimits::default(), start);
+    let mut plant = SpatialPlant::new(
+        sys.clone(),
+        Disturbance::None,
+        DivergenceLimits::default(),
+        start,
+    );
     if p.mode == SpatialMode::WristServo {
         let kp = get("skp", 200.0);
         let kd = get("skd", 5.0);
         let servos = driven_joints(&sys, SpatialMode::WristServo)
             .iter()
-            .map(|d| if *d { None } else { Some(JointServo { kp, kd }) })
+            .map(|d| {
+                if *d {
+                    None
+                } else {
+                    Some(JointServo { kp, kd })
+                }
+            })
             .collect();
         plant = plant.with_servos(servos);
     }
@@ -104,7 +133,12 @@ fn main() {
         plant_step: 0.001,
         x0: [0.15, 0.1, 0.0],
         v0: [0.0; 3],
-        reference: Some(Trajectory::Lemniscate { center: [0.1, 0.1], amplitude: 0.05, rate: 1.0, phi: 0.0 }),
+        reference: Some(Trajectory::Lemniscate {
+            center: [0.1, 0.1],
+            amplitude: 0.05,
+            rate: 1.0,
+            phi: 0.0,
+        }),
         continuous: false,
         trigger_reference: Default::default(),
         sensors: Default::default(),
@@ -119,7 +153,10 @@ fn main() {
     };
     let t0 = std::time::Instant::now();
     let mut sim = Simulation::new(cfg, plant, blocks).expect("start");
-    let np = sim.controller_state_part("lambda_hat").map(|l| l.len()).unwrap_or(0);
+    let np = sim
+        .controller_state_part("lambda_hat")
+        .map(|l| l.len())
+        .unwrap_or(0);
     let mut marks = vec![];
     for tm in [0.25, 0.5, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0] {
         sim.run_until(tm);
@@ -134,12 +171,19 @@ fn main() {
     let m = etcoop_sim::metrics::compute(&out.trace, dt, 2.0, comm.payload_bits, 10);
     let tr = &out.trace;
     // roll from the quaternion, max |ϱ| after 2 s; and mass estimate at the end.
-    let (cw, cx, cy, cz) = (tr.col_index("quat_w").unwrap(), tr.col_index("quat_x").unwrap(), tr.col_index("quat_y").unwrap(), tr.col_index("quat_z").unwrap());
+    let (cw, cx, cy, cz) = (
+        tr.col_index("quat_w").unwrap(),
+        tr.col_index("quat_x").unwrap(),
+        tr.col_index("quat_y").unwrap(),
+        tr.col_index("quat_z").unwrap(),
+    );
     let ct = tr.col_index("t").unwrap();
     let mut roll_max: f64 = 0.0;
     for r in 0..tr.nrows() {
         let row = tr.row(r);
-        if row[ct] < 2.0 { continue; }
+        if row[ct] < 2.0 {
+            continue;
+        }
         let rm = etcoop_model::spatial::se3::quat_to_rotation([row[cw], row[cx], row[cy], row[cz]]);
         roll_max = roll_max.max((-rm[(1, 2)]).atan2(rm[(1, 1)]).abs());
     }

@@ -2,9 +2,12 @@
 //! - the force loop acts in `ker ηᵀ`: `ηᵀJᵀP u = 0` for any wrench `u` (so it cannot move the
 //!   object), and `(ηᵀ)⁺` inverts `ηᵀ` on the motion part;
 //! - Lyapunov inequality along a time-triggered run (exact belief, adaptation off): the one-step
-//!   decrease `V_{k+1} − V_k ≤ −0.01·dt·min(D_k, D_{k+1})` wherever `V_k` is above the noise floor;
-//! - with the Lyapunov trigger, `V_{k+1} − V_k ≤ −0.01(1 − ξ)·dt·min D` above the ε-ball;
-//! - the wrist-servo mode (joints 1 and 5 held by local servos) tracks too.
+//!   decrease `V_{k+1} − V_k ≤ −0.01·dt·min(D_k, D_{k+1})` wherever `V_k ≥ 1e-5 V_0` (below, the
+//!   zero-order hold's residual, V ≈ 1e-9..1e-6 V_0, dominates a derivation made in continuous time);
+//! - with the Lyapunov trigger, `V_{k+1} − V_k ≤ −0.01·dt·((1 − ξ) min D − ε)` outside the
+//!   ε-ball (`(1 − ξ) min D ≥ 2ε`), where the rule's `V̇ ≤ −(1 − ξ)D + ε` is a strict decrease;
+//! - the wrist-servo mode (joints 1 and 5 held by local servos) tracks too, and its servos hold
+//!   their joints.
 use etcoop_model::spatial::presets::{paper_3d_ik_guess, paper_3d_system};
 use etcoop_model::spatial::se3::Pose;
 use etcoop_sim::controllers::adaptive_backstepping::Variant;
@@ -147,10 +150,7 @@ fn force_loop_is_in_the_null_space_of_eta_transpose() {
         }),
     };
     for mode in [SpatialMode::Full, SpatialMode::WristServo] {
-        let p = SpatialBacksteppingParams {
-            mode,
-            ..exact()
-        };
+        let p = SpatialBacksteppingParams { mode, ..exact() };
         let mut c = SpatialBackstepping::new(Variant::Proposed, p, sys.clone());
         let mut state = vec![0.0; c.state_len()];
         c.init_state(&mut state);
@@ -197,7 +197,7 @@ fn force_loop_is_in_the_null_space_of_eta_transpose() {
 }
 
 /// Time-triggered, payload known, adaptation off, sampled at 0.01 s: the derivation predicts
-/// `V̇ ≤ −D`; checked per sample above the floor `V ≥ 1e-7 V_0`.
+/// `V̇ ≤ −D`; checked per sample above the floor `V ≥ 1e-5 V_0`.
 #[test]
 fn lyapunov_decrease_time_triggered_3d() {
     let (out, _) = run(exact(), Box::new(TimeTriggered), 0.01, 6.28);
@@ -207,7 +207,7 @@ fn lyapunov_decrease_time_triggered_3d() {
     let dt = 0.01;
     let (mut checked, mut worst) = (0, f64::NEG_INFINITY);
     for k in 0..v.len() - 1 {
-        if v[k] < 1e-7 * v[0] {
+        if v[k] < 1e-5 * v[0] {
             continue;
         }
         checked += 1;
@@ -229,14 +229,17 @@ fn lyapunov_decrease_time_triggered_3d() {
     assert!(checked >= 10);
 }
 
-/// Lyapunov trigger (ξ = 0.9): `V_{k+1} − V_k ≤ −0.01(1 − ξ)·dt·min D` while `V_k ≥ V_ball`.
+/// Lyapunov trigger (ξ = 0.9, ε = 1e-3): `V_{k+1} − V_k ≤ −0.01·dt·((1 − ξ) min D − ε)` where
+/// `(1 − ξ) min D ≥ 2ε` and `V_k ≥ 1e-5 V_0`.
 #[test]
 fn lyapunov_between_events_bound_3d() {
     let xi = 0.9;
+    let eps = 1e-3;
     let (out, comm) = run(
         exact(),
         Box::new(Lyapunov::new(LyapunovParams {
             xi,
+            epsilon: eps,
             ..Default::default()
         })),
         0.01,
@@ -247,17 +250,53 @@ fn lyapunov_between_events_bound_3d() {
     let v = col(&out.trace, "V");
     let d = col(&out.trace, "D");
     let dt = 0.01;
-    let ball = 1e-4 * v[0];
-    let mut worst = f64::NEG_INFINITY;
+    let floor = 1e-5 * v[0];
+    let (mut checked, mut worst) = (0, f64::NEG_INFINITY);
     for k in 0..v.len() - 1 {
-        if v[k] >= ball {
-            let ratio = (v[k + 1] - v[k]) / ((1.0 - xi) * dt * d[k].min(d[k + 1]));
+        let margin = (1.0 - xi) * d[k].min(d[k + 1]) - eps;
+        if v[k] >= floor && margin >= eps {
+            checked += 1;
+            let ratio = (v[k + 1] - v[k]) / (dt * margin);
             worst = worst.max(ratio);
             assert!(ratio <= -0.01, "k = {k}: ratio {ratio:.3}");
         }
     }
     println!(
-        "3-D Lyapunov rule: N = {}, worst ΔV/((1 − ξ)dt·min D) above V = {ball:.2e}: {worst:.3}",
+        "3-D Lyapunov rule: N = {}, {checked} samples outside the ε-ball, worst ΔV/(dt((1 − ξ)min D − ε)) = {worst:.3}",
         comm.transmissions
     );
+    assert!(checked >= 10);
+}
+
+/// Wrist-servo mode at the study's 0.05 s sampling with the Lyapunov rule: tracks within 2 mm /
+/// 2 mrad after 2 s, and the servos keep joints 1 and 5 near their start angles.
+#[test]
+fn wrist_servo_mode_tracks_3d() {
+    let p = SpatialBacksteppingParams {
+        mode: SpatialMode::WristServo,
+        ..exact()
+    };
+    let (out, comm) = run(
+        p,
+        Box::new(Lyapunov::new(LyapunovParams::default())),
+        0.05,
+        6.3,
+    );
+    assert!(!out.summary.diverged, "{:?}", out.summary.divergence_reason);
+    let m = etcoop_sim::metrics::compute(&out.trace, 0.05, 2.0, comm.payload_bits, 10);
+    println!(
+        "wrist-servo: max|e| after 2 s = {:?}, N = {}",
+        m.max_error_after_window, m.transmissions
+    );
+    assert!(m.max_error_after_window[0] < 2e-3 && m.max_error_after_window[1] < 2e-3);
+    assert!(m.max_error_after_window[2] < 2e-3);
+    let mut worst: f64 = 0.0;
+    for arm in 1..=2 {
+        for j in [1, 5] {
+            let q = col(&out.trace, &format!("q{arm}_{j}"));
+            worst = worst.max(q.iter().map(|v| (v - q[0]).abs()).fold(0.0, f64::max));
+        }
+    }
+    println!("wrist-servo: joints 1 and 5 move by at most {worst:.2e} rad");
+    assert!(worst < 1e-2, "servo joints moved by {worst} rad");
 }

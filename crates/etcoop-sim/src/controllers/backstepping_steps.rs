@@ -73,7 +73,8 @@ pub fn backstepping_steps<const N: usize>(
             let a2 = a1d - g.c2.component_mul(&e2) + e1 / d;
             let e_dot = v_ref - xd;
             let e2_dot = xd - a1d;
-            let a2d = a_ref + g.c1.component_mul(&e_dot) * d - g.c2.component_mul(&e2_dot) + big_e / d;
+            let a2d =
+                a_ref + g.c1.component_mul(&e_dot) * d - g.c2.component_mul(&e2_dot) + big_e / d;
             (e1, e2, a2, a2d)
         }
     };
@@ -94,7 +95,9 @@ impl<const N: usize> Steps<N> {
         if variant == Variant::Ab {
             d2
         } else {
-            d2 + (0..N).map(|i| g.c1[i] * self.e1[i] * self.e1[i]).sum::<f64>()
+            d2 + (0..N)
+                .map(|i| g.c1[i] * self.e1[i] * self.e1[i])
+                .sum::<f64>()
         }
     }
 

@@ -81,7 +81,7 @@ impl Default for SpatialAdaptationParams {
     fn default() -> Self {
         SpatialAdaptationParams {
             links: 0.0,
-            payload: 2.0,
+            payload: 3.0,
             payload_inertia: 0.0,
             bound: 0.5,
             payload_max: [20.0, 1.0],
@@ -135,7 +135,7 @@ impl Default for SpatialBacksteppingParams {
             mode: SpatialMode::Full,
             c1: [0.06; 4],
             c2: [4.0; 4],
-            c3: 8.0,
+            c3: 12.0,
             kappa: 1e-4,
             damping_max: 4.0,
             delta: 50.0,
@@ -144,7 +144,12 @@ impl Default for SpatialBacksteppingParams {
             payload_belief: 0.0,
             initial_estimate: InitialEstimate::Belief,
             adaptation: SpatialAdaptationParams::default(),
-            force: ForceLoopParams::default(),
+            // k_fi = 2 (not the planar 20): at dt = 0.05 s a per-sample integrator gain
+            // k_fi·dt = 1 makes the internal wrench ring (docs/theory.md §12).
+            force: ForceLoopParams {
+                kfi: 2.0,
+                ..ForceLoopParams::default()
+            },
             model_error: 0.0,
             servo_kp: [400.0, 20.0],
             servo_kd: [20.0, 0.5],
@@ -209,13 +214,20 @@ impl SpatialBackstepping {
         let mut gamma = vec![0.0; np];
         for c in 0..np {
             if c < nlink {
-                let (x, y) = ((1.0 - a.bound) * belief_params[c], (1.0 + a.bound) * belief_params[c]);
+                let (x, y) = (
+                    (1.0 - a.bound) * belief_params[c],
+                    (1.0 + a.bound) * belief_params[c],
+                );
                 lo[c] = x.min(y);
                 hi[c] = x.max(y);
                 gamma[c] = a.links;
             } else {
                 let k = c - nlink;
-                let max = if k == 0 { a.payload_max[0] } else { a.payload_max[1] };
+                let max = if k == 0 {
+                    a.payload_max[0]
+                } else {
+                    a.payload_max[1]
+                };
                 // Mass and principal moments are non-negative; products of inertia are signed.
                 lo[c] = if k <= 3 { 0.0 } else { -max };
                 hi[c] = max;

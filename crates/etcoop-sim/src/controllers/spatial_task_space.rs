@@ -132,9 +132,22 @@ impl SpatialTaskSpace {
             Vec3::new(s.position[0], s.position[1], s.position[2]),
         );
         self.twist = s.twist;
-        arm_terms(&self.belief, &mut self.ws, m.q, m.qd, &self.pose, &self.twist);
-        spatial_reduced_model(&self.belief, &self.ws, &mut self.rd, &self.pose, &self.twist)
-            .map_err(|e| SimError::Config(format!("3-D controller: {e}")))?;
+        arm_terms(
+            &self.belief,
+            &mut self.ws,
+            m.q,
+            m.qd,
+            &self.pose,
+            &self.twist,
+        );
+        spatial_reduced_model(
+            &self.belief,
+            &self.ws,
+            &mut self.rd,
+            &self.pose,
+            &self.twist,
+        )
+        .map_err(|e| SimError::Config(format!("3-D controller: {e}")))?;
         let chart = self.rd.chart;
         self.xi = chart.coordinates(&self.pose);
         self.xi_dot = chart.rates(&self.pose, &self.twist);
@@ -173,7 +186,10 @@ impl SpatialTaskSpace {
                 }
             }
             cholesky_in_place(&mut self.jtj, n).map_err(|_| {
-                SimError::Config(format!("3-D controller: arm {} Jacobian is singular", i + 1))
+                SimError::Config(format!(
+                    "3-D controller: arm {} Jacobian is singular",
+                    i + 1
+                ))
             })?;
             for c in 0..n {
                 // x = J (JᵀJ)⁻¹ e_c, then P x.
