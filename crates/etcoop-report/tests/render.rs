@@ -455,4 +455,59 @@ fn svg_output_error_bars_and_panel_options() {
         ),
         &bad,
     );
+
+#[test]
+fn scene3d_lines_markers_and_awkward() {
+    use etcoop_report::{scene3d, Camera, Polyline3};
+    let dir = scratch("scene3d");
+    let helix: Vec<[f64; 3]> = (0..200)
+        .map(|k| {
+            let t = k as f64 * 0.05;
+            [t.cos(), t.sin(), 0.05 * t]
+        })
+        .collect();
+    let broken = vec![
+        [0.0, 0.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [f64::NAN; 3],
+        [0.0, 1.0, 1.0],
+    ];
+    let one = vec![[0.5, 0.5, 0.5]];
+    let items = vec![
+        Polyline3::new("helix", &helix, 0, 2),
+        Polyline3::new("broken", &broken, 1, 3).dashed(),
+        Polyline3::new("marker", &one, 2, 2).with_markers(),
+        Polyline3::new("", &[], 3, 1),
+    ];
+    let cam = Camera {
+        ground: Some(-0.1),
+        ..Camera::default()
+    };
+    let (p1, p2) = (dir.join("1.png"), dir.join("2.png"));
+    scene3d(&p1, "scene", &items, cam, (900, 600)).unwrap();
+    scene3d(&p2, "scene", &items, cam, (900, 600)).unwrap();
+    assert_eq!(png_size(&p1), (900, 600));
+    same_bytes(&p1, &p2);
+    // A different camera draws a different image.
+    let p3 = dir.join("3.png");
+    let side = Camera {
+        azimuth_deg: 0.0,
+        elevation_deg: 0.0,
+        ground: None,
+    };
+    scene3d(&p3, "scene", &items, side, (900, 600)).unwrap();
+    assert!(std::fs::read(&p1).unwrap() != std::fs::read(&p3).unwrap());
+    let p = dir.join("bad.png");
+    let nan = vec![[f64::NAN; 3]];
+    expect_invalid(
+        scene3d(
+            &p,
+            "",
+            &[Polyline3::new("nan", &nan, 0, 1)],
+            cam,
+            (800, 600),
+        ),
+        &p,
+    );
+    expect_invalid(scene3d(&p, "", &[], cam, (800, 600)), &p);
 }
