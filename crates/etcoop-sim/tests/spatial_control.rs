@@ -135,7 +135,7 @@ fn force_loop_is_in_the_null_space_of_eta_transpose() {
     );
     let y = plant.initial_state().unwrap();
     let (q, qd, x, nu) = plant.split(&y);
-    let wrench = vec![0.0; 12];
+    let wrench = [0.0; 12];
     let m = Measurement {
         t: 0.0,
         q,
@@ -200,7 +200,7 @@ fn force_loop_is_in_the_null_space_of_eta_transpose() {
 /// `V̇ ≤ −D`; checked per sample above the floor `V ≥ 1e-5 V_0`.
 #[test]
 fn lyapunov_decrease_time_triggered_3d() {
-    let (out, _) = run(exact(), Box::new(TimeTriggered), 0.01, 6.28);
+    let (out, _) = run(exact(), Box::new(TimeTriggered), 0.01, 6.3);
     assert!(!out.summary.diverged, "{:?}", out.summary.divergence_reason);
     let v = col(&out.trace, "V");
     let d = col(&out.trace, "D");
@@ -243,10 +243,10 @@ fn lyapunov_between_events_bound_3d() {
             ..Default::default()
         })),
         0.01,
-        6.28,
+        6.3,
     );
     assert!(!out.summary.diverged, "{:?}", out.summary.divergence_reason);
-    assert!(comm.transmissions < 628);
+    assert!(comm.transmissions < 630);
     let v = col(&out.trace, "V");
     let d = col(&out.trace, "D");
     let dt = 0.01;

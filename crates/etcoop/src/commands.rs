@@ -69,8 +69,14 @@ pub fn write_run(
             })?,
             None => out::remove_stale(out, &["schedule.png"])?,
         }
+        match &c.spatial {
+            Some(sp) => out::atomic(&out.join("scene.png"), |p| {
+                crate::scene::plot_scene(&res.trace, &sp.model, title, p)
+            })?,
+            None => out::remove_stale(out, &["scene.png"])?,
+        }
     } else {
-        out::remove_stale(out, &["trace.png", "schedule.png"])?;
+        out::remove_stale(out, &["trace.png", "schedule.png", "scene.png"])?;
     }
     out::write(&out.join("summary.json"), res.summary.to_json())?;
     Ok(())

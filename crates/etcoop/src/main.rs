@@ -9,6 +9,7 @@ mod compare;
 mod deploy;
 mod out;
 mod plots;
+mod scene;
 mod sweep;
 
 /// Networked, event-triggered control of cooperative robot arms carrying a common object.
@@ -21,7 +22,8 @@ struct Cli {
 
 #[derive(Subcommand, Debug)]
 enum Cmd {
-    /// Run one scenario: writes DIR/trace.csv, DIR/summary.json and DIR/trace.png.
+    /// Run one scenario: writes DIR/trace.csv, DIR/summary.json and DIR/trace.png (and
+    /// DIR/scene.png for a spatial scenario).
     Run {
         /// Built-in scenario name (see `etcoop scenarios`) or path to a TOML file.
         scenario: String,

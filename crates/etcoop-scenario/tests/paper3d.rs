@@ -1,0 +1,78 @@
+//! The built-in `paper-3d` (proposed 3-D ET law, payload unknown, dt = 0.05 s) end to end through
+//! the scenario layer: it runs, transmits less than TT, tracks, the payload adaptation measurably
+//! helps (IAV of the errors with the adaptation off vs on), the wrist-servo mode runs, and the
+//! 3-D laws are refused by name where they do not apply. Figures printed with `--nocapture`;
+//! the measured ones are in docs/theory.md §12 and README.
+use etcoop_sim::metrics::Metrics;
+
+fn metrics(sets: &[&str]) -> Metrics {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    let c = etcoop_scenario::load("paper-3d", &sets).expect("paper-3d loads");
+    let (out, _) = c.run().expect("runs");
+    assert!(
+        !out.summary.diverged,
+        "{sets:?}: {:?}",
+        out.summary.divergence_reason
+    );
+    out.summary.metrics.expect("metrics")
+}
+
+fn show(label: &str, m: &Metrics) {
+    let e = m.max_error_after_window;
+    println!(
+        "{label}: max|e| after 2 s = ({:.3} mm, {:.3} mm, {:.3} mrad), IAV ({:.2}, {:.2}, {:.2}) mm·s, N = {} / {} ({:.1} %), mean inter-event {:.3} s, FI RMS {:.3} N",
+        1e3 * e[0],
+        1e3 * e[1],
+        1e3 * e[2],
+        1e3 * m.iav_error[0],
+        1e3 * m.iav_error[1],
+        1e3 * m.iav_error[2],
+        m.transmissions,
+        m.transmissions_tt,
+        100.0 * m.bandwidth_saving,
+        m.inter_event.mean_s,
+        m.internal_force_rms_after_window
+    );
+}
+
+#[test]
+fn paper_3d_tracks_and_adaptation_helps() {
+    let on = metrics(&[]);
+    let off = metrics(&["controller.adaptation.payload=0"]);
+    show("adaptation on ", &on);
+    show("adaptation off", &off);
+    assert_eq!(on.transmissions_tt, 126);
+    assert!(on.bandwidth_saving > 0.3, "saving {}", on.bandwidth_saving);
+    for k in 0..3 {
+        assert!(on.max_error_after_window[k] < 2e-3, "coordinate {k}");
+    }
+    assert!(on.internal_force_rms_after_window < 1.0);
+    // Adaptation on: smaller IAV in p_z and φ (the payload's weight and its pitch moment).
+    assert!(on.iav_error[1] < 0.8 * off.iav_error[1]);
+    assert!(on.iav_error[2] < 0.5 * off.iav_error[2]);
+}
+
+#[test]
+fn paper_3d_wrist_servo_mode_runs() {
+    let m = metrics(&["controller.mode=\"wrist-servo\""]);
+    show("wrist-servo", &m);
+    for k in 0..3 {
+        assert!(m.max_error_after_window[k] < 2e-3, "coordinate {k}");
+    }
+}
+
+#[test]
+fn the_3d_laws_are_refused_where_they_do_not_apply() {
+    let e = etcoop_scenario::load("paper", &["controller={ kind = \"proposed-3d\" }".into()])
+        .err()
+        .expect("planar + proposed-3d is an error");
+    assert!(e.to_string().contains("controller.kind"), "{e}");
+    let e = etcoop_scenario::load("paper-3d", &["controller.c3=-1".into()])
+        .err()
+        .expect("negative c3 is an error");
+    assert!(e.to_string().contains("controller.c3"), "{e}");
+    let e = etcoop_scenario::load("paper-3d", &["controller.adaptation.bound=2".into()])
+        .err()
+        .expect("bound 2 is an error");
+    assert!(e.to_string().contains("controller.adaptation.bound"), "{e}");
+}
