@@ -63,16 +63,14 @@ fn paper_3d_wrist_servo_mode_runs() {
 
 #[test]
 fn the_3d_laws_are_refused_where_they_do_not_apply() {
-    let e = etcoop_scenario::load("paper", &["controller={ kind = \"proposed-3d\" }".into()])
-        .err()
-        .expect("planar + proposed-3d is an error");
+    let err = |name: &str, set: &str| match etcoop_scenario::load(name, &[set.to_string()]) {
+        Ok(_) => panic!("{name} with {set} loads"),
+        Err(e) => e,
+    };
+    let e = err("paper", "controller={ kind = \"proposed-3d\" }");
     assert!(e.to_string().contains("controller.kind"), "{e}");
-    let e = etcoop_scenario::load("paper-3d", &["controller.c3=-1".into()])
-        .err()
-        .expect("negative c3 is an error");
+    let e = err("paper-3d", "controller.c3=-1");
     assert!(e.to_string().contains("controller.c3"), "{e}");
-    let e = etcoop_scenario::load("paper-3d", &["controller.adaptation.bound=2".into()])
-        .err()
-        .expect("bound 2 is an error");
+    let e = err("paper-3d", "controller.adaptation.bound=2");
     assert!(e.to_string().contains("controller.adaptation.bound"), "{e}");
 }

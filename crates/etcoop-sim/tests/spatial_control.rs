@@ -162,7 +162,7 @@ fn force_loop_is_in_the_null_space_of_eta_transpose() {
         let mut worst: f64 = 0.0;
         let mut worst_pinv: f64 = 0.0;
         for k in 0..12 {
-            let mut u = vec![0.0; 12];
+            let mut u = [0.0; 12];
             u[k] = 1.0;
             let pu: Vec<f64> = (0..12)
                 .map(|r| (0..12).map(|c| ts.proj[(r, c)] * u[c]).sum())

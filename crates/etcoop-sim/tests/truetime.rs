@@ -207,18 +207,23 @@ fn kernel_runs_are_deterministic_and_seeded() {
     assert!(s.response_min_s < s.response_max_s && s.response_max_s < 4e-3 + 1e-12);
 }
 
-/// The kernel step drives any plant the plant side holds: the spatial `paper-3d` (gravity
-/// compensation, ideal channel) with zero-time kernels is the sampled `paper-3d`.
+/// The kernel step drives any plant the plant side holds: the spatial `paper-3d` (the proposed
+/// 3-D law, ideal channel; sampled at 0.01 s here) with zero-time kernels is the sampled
+/// `paper-3d`.
 #[test]
 fn the_spatial_plant_runs_in_the_kernel_loop() {
-    let a = run("paper-3d", &["duration=0.3"]);
-    let b = run("paper-3d", &["duration=0.3", "kernels={}"]);
+    let a = run("paper-3d", &["duration=0.3", "sample_time=0.01"]);
+    let b = run(
+        "paper-3d",
+        &["duration=0.3", "sample_time=0.01", "kernels={}"],
+    );
     assert!(!a.summary.diverged && b.summary.kernels.is_some());
     assert!(bits(&a.trace) == bits(&b.trace));
     let c = run(
         "paper-3d",
         &[
             "duration=0.3",
+            "sample_time=0.01",
             "kernels.controller.exec={kind=\"constant\",value=0.002}",
         ],
     );

@@ -115,11 +115,11 @@ pub fn plot_scene(trace: &Trace, sys: &SpatialSystem, title: &str, path: &Path) 
     }
     items.push(Polyline3::new("object (t = 0, T/3, 2T/3, T)", &boxes, 3, 1));
     if !desired.is_empty() {
-        items.push(Polyline3::new("desired path", &desired, 7, 2).dashed());
+        items.push(Polyline3::new("desired path", &desired, 6, 1).dashed());
     }
-    items.push(Polyline3::new("object path", &travelled, 3, 2));
+    items.push(Polyline3::new("object path", &travelled, 3, 1));
     if !events.is_empty() {
-        items.push(Polyline3::new("transmissions", &events, 2, 2).with_markers());
+        items.push(Polyline3::new("transmissions", &events, 4, 1).with_markers());
     }
     let camera = Camera {
         azimuth_deg: -70.0,
