@@ -455,6 +455,7 @@ fn svg_output_error_bars_and_panel_options() {
         ),
         &bad,
     );
+}
 
 #[test]
 fn scene3d_lines_markers_and_awkward() {

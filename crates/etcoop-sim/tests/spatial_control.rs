@@ -136,6 +136,7 @@ fn force_loop_is_in_the_null_space_of_eta_transpose() {
     let y = plant.initial_state().unwrap();
     let (q, qd, x, nu) = plant.split(&y);
     let wrench = [0.0; 12];
+    let held = [0.0; 10];
     let m = Measurement {
         t: 0.0,
         q,
@@ -143,6 +144,7 @@ fn force_loop_is_in_the_null_space_of_eta_transpose() {
         xo: [0.15, 0.1, 0.0],
         xod: [0.0; 3],
         wrench: &wrench,
+        tau_applied: &held,
         spatial: Some(SpatialMeasurement {
             position: [x.translation.x, x.translation.y, x.translation.z],
             quaternion: plant.quaternion(&y),
