@@ -1,4 +1,4 @@
-//! The backstepping family on the 3-D chain (theory §12, docs/theory.md §12): **AB**, **AUAB**
+//! The backstepping family on the 3-D chain (theory §12, docs/theory.md §13): **AB**, **AUAB**
 //! and the **proposed** law (AUAB + nonlinear damping) in the task coordinates of the chain's
 //! motion manifold, with the null-space force loop acting on the 6-D internal part.
 //!
@@ -145,7 +145,7 @@ impl Default for SpatialBacksteppingParams {
             initial_estimate: InitialEstimate::Belief,
             adaptation: SpatialAdaptationParams::default(),
             // k_fi = 2 (not the planar 20): at dt = 0.05 s a per-sample integrator gain
-            // k_fi·dt = 1 makes the internal wrench ring (docs/theory.md §12).
+            // k_fi·dt = 1 makes the internal wrench ring (docs/theory.md §13).
             force: ForceLoopParams {
                 kfi: 2.0,
                 ..ForceLoopParams::default()

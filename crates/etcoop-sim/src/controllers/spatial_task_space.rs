@@ -1,4 +1,4 @@
-//! Shared machinery of the 3-D laws (theory §12, docs/theory.md §12): the controller's belief of
+//! Shared machinery of the 3-D laws (theory §12, docs/theory.md §13): the controller's belief of
 //! the spatial system evaluated at the measured state — arm terms, the reduced model on the
 //! motion manifold (`η`, `S`, `M̄`, drift, from
 //! [`spatial_reduced_model`](etcoop_model::spatial::algorithms::reduced_model)), the internal-wrench
