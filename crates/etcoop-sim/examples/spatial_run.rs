@@ -144,6 +144,7 @@ fn main() {
         sensors: Default::default(),
         seed: 1,
         kernels: None,
+        integrator: Default::default(),
     };
     let ctrl = SpatialBackstepping::new(variant, p, sys);
     let blocks = Blocks {

@@ -99,6 +99,7 @@ fn run(
         sensors: Default::default(),
         seed: 1,
         kernels: None,
+        integrator: Default::default(),
     };
     let blocks = Blocks {
         controller: Box::new(SpatialBackstepping::new(Variant::Proposed, p, sys)),
