@@ -71,7 +71,8 @@ pub fn write_run(
         }
         match &c.spatial {
             Some(sp) => out::atomic(&out.join("scene.png"), |p| {
-                crate::scene::plot_scene(&res.trace, &sp.model, title, p)
+                etcoop_study::scene::plot_scene(&res.trace, &sp.model, title, p)
+                    .map_err(anyhow::Error::from)
             })?,
             None => out::remove_stale(out, &["scene.png"])?,
         }

@@ -9,7 +9,7 @@ mod compare;
 mod deploy;
 mod out;
 mod plots;
-mod scene;
+
 mod sweep;
 
 /// Networked, event-triggered control of cooperative robot arms carrying a common object.

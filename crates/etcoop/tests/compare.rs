@@ -130,6 +130,42 @@ fn outputs_are_written() {
     );
 }
 
+/// `comparison.json` and `comparison.md` against `tests/golden/compare-paper.sha256`: the study
+/// refactor (crate etcoop-study) left them byte-identical to the binary's own compare code, and
+/// any later change of the paper study's numbers or tables shows here. **Re-bless** after an
+/// intended change: `ETCOOP_BLESS=1 cargo test -p etcoop --test compare golden`, and say in the
+/// commit message why the outputs moved. (`sha256sum -c` in the output directory checks a CLI
+/// run by hand.)
+#[test]
+fn comparison_matches_the_golden_digest() {
+    use sha2::{Digest, Sha256};
+    use std::fmt::Write as _;
+    let d = &shared().0;
+    let mut got = String::new();
+    for f in ["comparison.json", "comparison.md"] {
+        let bytes = std::fs::read(d.join(f)).expect(f);
+        let hex = Sha256::digest(&bytes)
+            .iter()
+            .fold(String::new(), |mut s, b| {
+                let _ = write!(s, "{b:02x}");
+                s
+            });
+        let _ = writeln!(got, "{hex}  {f}");
+    }
+    let golden =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/golden/compare-paper.sha256");
+    if std::env::var_os("ETCOOP_BLESS").is_some() {
+        std::fs::create_dir_all(golden.parent().unwrap()).unwrap();
+        std::fs::write(&golden, &got).unwrap();
+        return;
+    }
+    let want = std::fs::read_to_string(&golden).expect("tests/golden/compare-paper.sha256");
+    assert_eq!(
+        got, want,
+        "compare paper's outputs moved (re-bless with ETCOOP_BLESS=1 if intended)"
+    );
+}
+
 #[test]
 fn same_command_twice_gives_identical_json() {
     let (_, b) = run_compare("b");

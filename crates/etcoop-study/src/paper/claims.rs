@@ -3,9 +3,10 @@
 use super::runs::{iav_sum, RunResult, CASES};
 use super::sweeps::{STABLE_PHI_RAD, STABLE_POS_M};
 use super::Comparison;
+use crate::claim::verdict;
+pub use crate::claim::Claim;
 use etcoop_report::fmt_num;
 use etcoop_sim::metrics::Metrics;
-use serde::Serialize;
 
 /// "Chatters": ET-SMC's torque sign-change rate is at least this multiple of every other
 /// controller's in Case 3.
@@ -29,25 +30,6 @@ pub const TARGET_PHI_RAD: f64 = 1e-3;
 pub const TARGET_FI_N: f64 = 1.0;
 /// See [`TARGET_POS_M`].
 pub const TARGET_SAVING: f64 = 0.7;
-
-/// One claim, checked.
-#[derive(Clone, Debug, Serialize)]
-pub struct Claim {
-    /// Short id (tests refer to it).
-    pub id: String,
-    /// `paper` (a claim of the paper) or `issue 7` (a check of this reproduction).
-    pub source: String,
-    /// The claim as stated.
-    pub claim: String,
-    /// What we measured.
-    pub measured: String,
-    /// `holds`, `does not hold` or `undecided` (a run is unavailable).
-    pub verdict: String,
-}
-
-fn verdict(b: bool) -> String {
-    if b { "holds" } else { "does not hold" }.into()
-}
 
 fn iav_str(m: &Metrics) -> String {
     format!(
@@ -87,13 +69,7 @@ struct Out(Vec<Claim>);
 
 impl Out {
     fn push(&mut self, id: &str, source: &str, claim: &str, measured: String, v: String) {
-        self.0.push(Claim {
-            id: id.into(),
-            source: source.into(),
-            claim: claim.into(),
-            measured,
-            verdict: v,
-        });
+        self.0.push(Claim::new(id, source, claim, measured, v));
     }
 }
 

@@ -382,22 +382,9 @@ fn identifiability(c: &Comparison) -> String {
 }
 
 fn claims_table(c: &Comparison) -> String {
-    let h = header(&["claim", "source", "measured", "verdict"]);
-    let rows: Vec<Vec<String>> = c
-        .claims
-        .iter()
-        .map(|k| {
-            vec![
-                format!("{} (`{}`)", k.claim, k.id),
-                k.source.clone(),
-                k.measured.clone(),
-                k.verdict.clone(),
-            ]
-        })
-        .collect();
     format!(
         "\n## The paper's claims and issue 7's checks\n\nMeasured on the runs above; the thresholds are fixed in docs/compare.md, nothing is tuned to make a claim hold.\n\n{}",
-        markdown_table(&h, &rows)
+        crate::table::claims_table(&c.claims)
     )
 }
 

@@ -6,43 +6,25 @@
 //! panel and is drawn on top.
 use super::runs::RunResult;
 use super::Comparison;
-use anyhow::Result;
-use etcoop_report::{
-    bar_chart, event_raster, figure, histogram, Panel, ReportError, Series, Style,
+use crate::figure::{
+    applied, both, cols_of, err_panels, events, get, path_panel, t_end, Cols, Job,
 };
+use etcoop_report::{bar_chart, event_raster, figure, histogram, Panel, Series, Style};
 use etcoop_sim::metrics::Metrics;
-use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
+
+/// The paper's error components: trace column, axis label.
+const ERRORS: [(&str, &str); 3] = [
+    ("epx", "e_px [mm]"),
+    ("epz", "e_pz [mm]"),
+    ("ephi", "e_φ [mrad]"),
+];
 
 /// Number of figure jobs (progress bar length).
 pub const COUNT: u64 = 4 * 6 + 2 + 1 + 4;
 
 /// Default figure size, px.
 const SIZE: (u32, u32) = (1500, 1000);
-
-/// Columns of one run's trace (errors in mm / mrad).
-pub struct Cols {
-    label: String,
-    t: Vec<f64>,
-    c: BTreeMap<String, Vec<f64>>,
-}
-
-fn cols_of(r: &RunResult) -> Option<Cols> {
-    let tr = r.trace.as_ref()?;
-    let mut c = BTreeMap::new();
-    for n in &tr.names {
-        let mut v = tr.column(n).unwrap_or_default();
-        if n.starts_with("ep") {
-            v.iter_mut().for_each(|x| *x *= 1e3);
-        }
-        c.insert(n.clone(), v);
-    }
-    Some(Cols {
-        label: r.label.clone(),
-        t: tr.column("t").unwrap_or_default(),
-        c,
-    })
-}
 
 /// The traces the figures read, prepared once.
 pub struct Data {
@@ -77,99 +59,6 @@ impl Data {
     }
 }
 
-fn events(cl: &Cols) -> Vec<f64> {
-    let s = cl.c.get("sent").cloned().unwrap_or_default();
-    cl.t.iter()
-        .zip(&s)
-        .filter(|(_, s)| **s > 0.5)
-        .map(|(t, _)| *t)
-        .collect()
-}
-
-fn applied(cl: &Cols) -> Vec<f64> {
-    let s = cl.c.get("held_seq").cloned().unwrap_or_default();
-    (1..s.len())
-        .filter(|&i| s[i] != s[i - 1])
-        .map(|i| cl.t[i])
-        .chain(cl.t.first().copied())
-        .collect()
-}
-
-/// End of the longest trace of a set, s.
-fn t_end(set: &[Cols]) -> f64 {
-    set.iter()
-        .filter_map(|c| c.t.last().copied())
-        .fold(0.0, f64::max)
-        .max(0.01)
-}
-
-fn get<'a>(cl: &'a Cols, n: &str) -> &'a [f64] {
-    cl.c.get(n).map(|v| v.as_slice()).unwrap_or(&[])
-}
-
-fn path_panel<'a>(set: &'a [Cols], title: &str) -> Panel<'a> {
-    let mut p = Panel::new(title, "p_x [m]", "p_z [m]").equal_aspect(true);
-    // Controllers first, so each keeps the colour it has in the error, force and torque panels.
-    for cl in set {
-        p = p.with(Series::line(cl.label.clone(), get(cl, "px"), get(cl, "pz")));
-    }
-    if let Some(f) = set.first() {
-        p = p.with(Series::new(
-            "desired",
-            get(f, "pxd"),
-            get(f, "pzd"),
-            Style::Dashed,
-        ));
-    }
-    p
-}
-
-/// Errors: one row per component, the whole run on the left, t ≥ window on the right; one
-/// legend (the first panel's).
-fn err_panels<'a>(set: &'a [Cols], window: f64) -> Vec<Panel<'a>> {
-    let mut ps = Vec::new();
-    for (k, (c, y)) in [
-        ("epx", "e_px [mm]"),
-        ("epz", "e_pz [mm]"),
-        ("ephi", "e_φ [mrad]"),
-    ]
-    .iter()
-    .enumerate()
-    {
-        let name = &y[..y.find(' ').unwrap_or(y.len())];
-        for zoom in [false, true] {
-            let title = if zoom {
-                format!("{name}, t ≥ {window} s")
-            } else {
-                format!("{name} vs time")
-            };
-            let mut p = set.iter().fold(Panel::new(title, "t [s]", *y), |p, cl| {
-                p.with(Series::line(cl.label.clone(), &cl.t, get(cl, c)))
-            });
-            if zoom {
-                p = p.x_range(window, t_end(set));
-            }
-            ps.push(p.legend(k == 0 && !zoom));
-        }
-    }
-    ps
-}
-
-type Job<'a> = Box<dyn Fn() -> Result<()> + Send + Sync + 'a>;
-
-/// Draw `draw` into `<dir>/<stem>.png` and `<dir>/<stem>.svg`.
-fn both(
-    dir: &Path,
-    stem: &str,
-    draw: impl Fn(&Path) -> std::result::Result<(), ReportError>,
-) -> Result<()> {
-    for ext in ["png", "svg"] {
-        let p: PathBuf = dir.join(format!("{stem}.{ext}"));
-        draw(&p)?;
-    }
-    Ok(())
-}
-
 fn case_jobs<'a>(window: f64, data: &'a Data, out: &'a Path, jobs: &mut Vec<Job<'a>>) {
     for (id, set) in &data.cases {
         let id = *id;
@@ -178,7 +67,7 @@ fn case_jobs<'a>(window: f64, data: &'a Data, out: &'a Path, jobs: &mut Vec<Job<
                 figure(
                     f,
                     &format!("Case {id}: object path vs desired (x–z plane)"),
-                    &[path_panel(set, "")],
+                    &[path_panel(set, "", ("px", "pz"), ("pxd", "pzd"))],
                     1,
                     1,
                     (1200, 1000),
@@ -190,7 +79,7 @@ fn case_jobs<'a>(window: f64, data: &'a Data, out: &'a Path, jobs: &mut Vec<Job<
                 figure(
                     f,
                     &format!("Case {id}: object tracking errors (right: after the transient)"),
-                    &err_panels(set, window),
+                    &err_panels(set, window, &ERRORS),
                     3,
                     2,
                     (1600, 1200),
@@ -308,10 +197,15 @@ fn case_jobs<'a>(window: f64, data: &'a Data, out: &'a Path, jobs: &mut Vec<Job<
 fn loss_jobs<'a>(window: f64, data: &'a Data, out: &'a Path, jobs: &mut Vec<Job<'a>>) {
     let drop = &data.drop;
     jobs.push(Box::new(move || {
-        let mut ps = vec![path_panel(drop, "object path vs desired")];
+        let mut ps = vec![path_panel(
+            drop,
+            "object path vs desired",
+            ("px", "pz"),
+            ("pxd", "pzd"),
+        )];
         // The zoomed error panels only, one per component (the path shows the transient).
         ps.extend(
-            err_panels(drop, window)
+            err_panels(drop, window, &ERRORS)
                 .into_iter()
                 .enumerate()
                 .filter(|(i, _)| i % 2 == 1)

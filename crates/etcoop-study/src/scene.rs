@@ -2,7 +2,7 @@
 //! orthographic view of the arms' skeletons at t = 0 and at three later instants, the object's
 //! box at the same instants, the desired path (dashed), the object's path and the object's
 //! centre at every transmission (markers). Drawn from the trace and the system only.
-use anyhow::{Context, Result};
+use crate::{Result, StudyError};
 use etcoop_model::spatial::scene::arm_skeleton;
 use etcoop_model::spatial::se3::quat_to_rotation;
 use etcoop_model::spatial::SpatialSystem;
@@ -13,9 +13,10 @@ use std::path::Path;
 const NAN3: [f64; 3] = [f64::NAN; 3];
 
 fn col(trace: &Trace, name: &str) -> Result<usize> {
-    trace
-        .col_index(name)
-        .with_context(|| format!("scene.png: the trace has no column `{name}`"))
+    trace.col_index(name).ok_or_else(|| StudyError::Data {
+        what: "scene.png".into(),
+        message: format!("the trace has no column `{name}`"),
+    })
 }
 
 /// The 12 edges of the object's box at row `r`, NaN-separated.
@@ -61,7 +62,12 @@ fn box_edges(trace: &Trace, sys: &SpatialSystem, r: usize, out: &mut Vec<[f64; 3
 /// Draw `scene.png` of a spatial run.
 pub fn plot_scene(trace: &Trace, sys: &SpatialSystem, title: &str, path: &Path) -> Result<()> {
     let n = trace.nrows();
-    anyhow::ensure!(n > 0, "scene.png: empty trace");
+    if n == 0 {
+        return Err(StudyError::Data {
+            what: "scene.png".into(),
+            message: "empty trace".into(),
+        });
+    }
     let cp = [col(trace, "px")?, col(trace, "py")?, col(trace, "pz")?];
     let cs = col(trace, "sent")?;
     let instants: Vec<usize> = [0, n / 3, (2 * n) / 3, n - 1].to_vec();
