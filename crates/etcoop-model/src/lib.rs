@@ -98,7 +98,17 @@ pub fn rot(th: f64, r: [f64; 2]) -> [f64; 2] {
 #[inline]
 pub fn wrap_angle(a: f64) -> f64 {
     let two_pi = std::f64::consts::TAU;
-    let mut x = a % two_pi;
+    // `a % 2π` without the fmod call where it is exact by other means: `a` itself when
+    // |a| < 2π, and ±(|a| − 2π) when 2π ≤ |a| < 4π (exact by Sterbenz's lemma; the sign of `a`
+    // as fmod gives it, zero included).
+    let m = a.abs();
+    let mut x = if m < two_pi {
+        a
+    } else if m < 2.0 * two_pi {
+        (m - two_pi).copysign(a)
+    } else {
+        a % two_pi
+    };
     if x <= -std::f64::consts::PI {
         x += two_pi;
     } else if x > std::f64::consts::PI {

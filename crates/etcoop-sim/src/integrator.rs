@@ -47,6 +47,19 @@ pub trait OdePlant {
         tau: &[f64],
         dy: &mut [f64],
     ) -> Result<(), SimError>;
+    /// `ẏ` at an integrator stage: the same values as [`OdePlant::derivative`], but afterwards
+    /// only [`OdePlant::constraint_residual`] need describe this state (the planar plant skips
+    /// storing the scratch data nobody reads between stages). Default: `derivative`.
+    #[inline]
+    fn stage_derivative(
+        &mut self,
+        t: f64,
+        y: &[f64],
+        tau: &[f64],
+        dy: &mut [f64],
+    ) -> Result<(), SimError> {
+        self.derivative(t, y, tau, dy)
+    }
     /// Evaluate the plant at `(t, y, τ)` (its workspace then describes that state).
     fn evaluate(&mut self, t: f64, y: &[f64], tau: &[f64]) -> Result<(), SimError>;
     /// Largest grasp position error of the last evaluation, m.
@@ -59,6 +72,12 @@ pub trait OdePlant {
     /// Whether [`OdePlant::project`] can change the state (then an evaluation at a projected
     /// state is never taken from a stage evaluated before the projection).
     const PROJECTS: bool = false;
+}
+
+/// Bitwise equality of two slices (NaN payloads and signed zeros told apart).
+#[inline]
+fn bits_eq(a: &[f64], b: &[f64]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
 }
 
 /// Most RK4 sub-steps of one `integrate` call.
@@ -126,6 +145,11 @@ pub struct Rk4 {
     /// fsal_tau)` (NaN: nothing held).
     fsal_t: f64,
     fsal_tau: Vec<f64>,
+    /// RK4: `k1` holds `f(k1_t, k1_y, k1_tau)` from the final evaluation of the last interval
+    /// (NaN: nothing held); the next step from that exact point reuses it.
+    k1_t: f64,
+    k1_y: Vec<f64>,
+    k1_tau: Vec<f64>,
     /// Largest grasp position error seen at a stage-1 evaluation (m).
     pub max_residual: f64,
     /// Number of (accepted) steps taken.
@@ -162,6 +186,9 @@ impl Rk4 {
             h_trial: h,
             fsal_t: f64::NAN,
             fsal_tau: Vec::new(),
+            k1_t: f64::NAN,
+            k1_y: vec![0.0; len],
+            k1_tau: Vec::new(),
             max_residual: 0.0,
             steps: 0,
             rejected: 0,
@@ -178,20 +205,31 @@ impl Rk4 {
         tau: &[f64],
     ) -> Result<(), SimError> {
         let n = y.len();
-        plant.derivative(t, y, tau, &mut self.k1)?;
-        self.max_residual = self.max_residual.max(plant.constraint_residual());
+        // Stage evaluations: the workspace is only read for the residual here; `integrate`
+        // ends with a full evaluation at t1. Stage 1 at the point of that evaluation (same t,
+        // state and torque bits) is the derivative it already gave (and its residual is in
+        // `max_residual`): the same numbers without a second evaluation.
+        let held = !P::PROJECTS
+            && self.k1_t.to_bits() == t.to_bits()
+            && bits_eq(&self.k1_tau, tau)
+            && bits_eq(&self.k1_y, y);
+        self.k1_t = f64::NAN;
+        if !held {
+            plant.stage_derivative(t, y, tau, &mut self.k1)?;
+            self.max_residual = self.max_residual.max(plant.constraint_residual());
+        }
         for i in 0..n {
             self.tmp[i] = y[i] + 0.5 * dt * self.k1[i];
         }
-        plant.derivative(t + 0.5 * dt, &self.tmp, tau, &mut self.k2)?;
+        plant.stage_derivative(t + 0.5 * dt, &self.tmp, tau, &mut self.k2)?;
         for i in 0..n {
             self.tmp[i] = y[i] + 0.5 * dt * self.k2[i];
         }
-        plant.derivative(t + 0.5 * dt, &self.tmp, tau, &mut self.k3)?;
+        plant.stage_derivative(t + 0.5 * dt, &self.tmp, tau, &mut self.k3)?;
         for i in 0..n {
             self.tmp[i] = y[i] + dt * self.k3[i];
         }
-        plant.derivative(t + dt, &self.tmp, tau, &mut self.k4)?;
+        plant.stage_derivative(t + dt, &self.tmp, tau, &mut self.k4)?;
         for i in 0..n {
             y[i] += dt / 6.0 * (self.k1[i] + 2.0 * self.k2[i] + 2.0 * self.k3[i] + self.k4[i]);
         }
@@ -238,8 +276,13 @@ impl Rk4 {
                 });
             }
         }
-        plant.evaluate(t1, y, tau)?;
+        // The full evaluation at t1, kept as the next interval's stage 1 (`step`).
+        plant.derivative(t1, y, tau, &mut self.k1)?;
         self.max_residual = self.max_residual.max(plant.constraint_residual());
+        self.k1_t = t1;
+        self.k1_y.copy_from_slice(y);
+        self.k1_tau.clear();
+        self.k1_tau.extend_from_slice(tau);
         plant.check(t1, y)
     }
 

@@ -4,7 +4,7 @@
 use crate::disturbance::Disturbance;
 use crate::error::SimError;
 use crate::integrator::OdePlant;
-use etcoop_model::algorithms::closed_chain::closed_chain_dynamics;
+use etcoop_model::algorithms::closed_chain::{closed_chain_acceleration, closed_chain_dynamics};
 use etcoop_model::{SystemData, SystemModel};
 
 /// Thresholds that declare a run diverged.
@@ -107,11 +107,28 @@ impl Plant {
 
     /// Evaluate the closed-chain dynamics at `(t, y)` with applied torque `tau`; results in `ws`.
     pub fn evaluate(&mut self, t: f64, y: &[f64], tau: &[f64]) -> Result<(), SimError> {
+        self.evaluate_with::<true>(t, y, tau)
+    }
+
+    /// [`Plant::evaluate`] (`FULL`) or its integrator-stage variant (only `ws.qdd`, `ws.xodd`,
+    /// `ws.wrench`, `ws.eps`, `ws.eps_dot` describe the state afterwards: the same values).
+    #[inline]
+    fn evaluate_with<const FULL: bool>(
+        &mut self,
+        t: f64,
+        y: &[f64],
+        tau: &[f64],
+    ) -> Result<(), SimError> {
         self.disturbance.eval(t, &self.dofs, &mut self.tau_d);
         let nj = self.tau_d.len();
         let xo = [y[2 * nj], y[2 * nj + 1], y[2 * nj + 2]];
         let xod = [y[2 * nj + 3], y[2 * nj + 4], y[2 * nj + 5]];
-        closed_chain_dynamics(
+        let f = if FULL {
+            closed_chain_dynamics
+        } else {
+            closed_chain_acceleration
+        };
+        f(
             &self.model,
             &mut self.ws,
             &y[..nj],
@@ -140,7 +157,18 @@ impl Plant {
         tau: &[f64],
         dy: &mut [f64],
     ) -> Result<(), SimError> {
-        self.evaluate(t, y, tau)?;
+        self.derivative_with::<true>(t, y, tau, dy)
+    }
+
+    #[inline]
+    fn derivative_with<const FULL: bool>(
+        &mut self,
+        t: f64,
+        y: &[f64],
+        tau: &[f64],
+        dy: &mut [f64],
+    ) -> Result<(), SimError> {
+        self.evaluate_with::<FULL>(t, y, tau)?;
         let nj = self.nj();
         dy[..nj].copy_from_slice(&y[nj..2 * nj]);
         dy[nj..2 * nj].copy_from_slice(&self.ws.qdd);
@@ -276,6 +304,16 @@ impl OdePlant for Plant {
         dy: &mut [f64],
     ) -> Result<(), SimError> {
         Plant::derivative(self, t, y, tau, dy)
+    }
+    #[inline]
+    fn stage_derivative(
+        &mut self,
+        t: f64,
+        y: &[f64],
+        tau: &[f64],
+        dy: &mut [f64],
+    ) -> Result<(), SimError> {
+        self.derivative_with::<false>(t, y, tau, dy)
     }
     #[inline]
     fn evaluate(&mut self, t: f64, y: &[f64], tau: &[f64]) -> Result<(), SimError> {

@@ -21,8 +21,73 @@ use crate::system::{SystemData, SystemModel};
 /// Evaluate the closed-chain dynamics at state `(q, q̇, x_o, ẋ_o)` with applied joint torques
 /// `tau` and joint disturbances `tau_d` (both Σn). Results in `ws.qdd`, `ws.xodd`, `ws.wrench`,
 /// `ws.eps`, `ws.eps_dot`; per-arm kinematics, `M`, `J`, `J̇q̇` and bias stay in `ws.arms`.
+///
+/// Two arms with three joints each (the paper's shape) take the one-pass kernel of
+/// `closed_chain_planar3.rs`, bit-identical to [`closed_chain_dynamics_general`].
 #[allow(clippy::too_many_arguments)]
+#[inline]
 pub fn closed_chain_dynamics(
+    sys: &SystemModel,
+    ws: &mut SystemData,
+    q: &[f64],
+    qd: &[f64],
+    xo: [f64; 3],
+    xod: [f64; 3],
+    tau: &[f64],
+    tau_d: &[f64],
+) -> Result<(), ModelError> {
+    if super::closed_chain_planar3::applies(sys) {
+        return super::closed_chain_planar3::closed_chain_planar3::<true>(
+            sys, ws, q, qd, xo, xod, tau, tau_d,
+        )
+        .map_err(planar3_error);
+    }
+    closed_chain_dynamics_general(sys, ws, q, qd, xo, xod, tau, tau_d)
+}
+
+/// [`closed_chain_dynamics`] for an integrator stage: afterwards only `ws.qdd`, `ws.xodd`,
+/// `ws.wrench`, `ws.eps` and `ws.eps_dot` are guaranteed to describe this state (with the same
+/// bits as [`closed_chain_dynamics`]); the per-arm scratch data, `ws.wt` and `ws.a` may hold an
+/// earlier state. The paper's shape skips storing them and the centres of mass' velocities;
+/// other shapes run the full evaluation.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub fn closed_chain_acceleration(
+    sys: &SystemModel,
+    ws: &mut SystemData,
+    q: &[f64],
+    qd: &[f64],
+    xo: [f64; 3],
+    xod: [f64; 3],
+    tau: &[f64],
+    tau_d: &[f64],
+) -> Result<(), ModelError> {
+    if super::closed_chain_planar3::applies(sys) {
+        return super::closed_chain_planar3::closed_chain_planar3::<false>(
+            sys, ws, q, qd, xo, xod, tau, tau_d,
+        )
+        .map_err(planar3_error);
+    }
+    closed_chain_dynamics_general(sys, ws, q, qd, xo, xod, tau, tau_d)
+}
+
+fn planar3_error((part, (row, pivot)): super::closed_chain_planar3::Failure) -> ModelError {
+    ModelError::NotPositiveDefinite {
+        what: if part == 0 {
+            "arm mass matrix"
+        } else {
+            "closed-chain constraint matrix J M⁻¹ Jᵀ + Wᵀ M_o⁻¹ W"
+        },
+        row,
+        pivot,
+    }
+}
+
+/// [`closed_chain_dynamics`] component by component (`arm_terms`, then the per-arm blocks and
+/// the coupled tail) for any number of arms and joints: the reference the one-pass kernel is
+/// checked against bit for bit.
+#[allow(clippy::too_many_arguments)]
+pub fn closed_chain_dynamics_general(
     sys: &SystemModel,
     ws: &mut SystemData,
     q: &[f64],

@@ -2,6 +2,7 @@
 pub mod arm_terms;
 pub mod closed_chain;
 pub(crate) mod closed_chain_fixed;
+pub(crate) mod closed_chain_planar3;
 pub mod coriolis;
 pub mod crba;
 pub mod forward_kinematics;
