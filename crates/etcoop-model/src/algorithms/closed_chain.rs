@@ -22,7 +22,7 @@ use crate::system::{SystemData, SystemModel};
 /// `tau` and joint disturbances `tau_d` (both Σn). Results in `ws.qdd`, `ws.xodd`, `ws.wrench`,
 /// `ws.eps`, `ws.eps_dot`; per-arm kinematics, `M`, `J`, `J̇q̇` and bias stay in `ws.arms`.
 ///
-/// Two arms with three joints each (the paper's shape) take the one-pass kernel of
+/// Two arms with three joints each (the paper's shape) take the one-pass two-lane kernel of
 /// `closed_chain_planar3.rs`, bit-identical to [`closed_chain_dynamics_general`].
 #[allow(clippy::too_many_arguments)]
 #[inline]
@@ -36,12 +36,15 @@ pub fn closed_chain_dynamics(
     tau: &[f64],
     tau_d: &[f64],
 ) -> Result<(), ModelError> {
-    if super::closed_chain_planar3::applies(sys) {
-        return super::closed_chain_planar3::closed_chain_planar3::<true>(
+    if super::closed_chain_planar3::applies(sys)
+        && super::closed_chain_planar3::closed_chain_planar3::<true>(
             sys, ws, q, qd, xo, xod, tau, tau_d,
         )
-        .map_err(planar3_error);
+        .is_ok()
+    {
+        return Ok(());
     }
+    // Other shapes, or a failed Cholesky pivot (the general path names matrix, row and pivot).
     closed_chain_dynamics_general(sys, ws, q, qd, xo, xod, tau, tau_d)
 }
 
@@ -62,25 +65,15 @@ pub fn closed_chain_acceleration(
     tau: &[f64],
     tau_d: &[f64],
 ) -> Result<(), ModelError> {
-    if super::closed_chain_planar3::applies(sys) {
-        return super::closed_chain_planar3::closed_chain_planar3::<false>(
+    if super::closed_chain_planar3::applies(sys)
+        && super::closed_chain_planar3::closed_chain_planar3::<false>(
             sys, ws, q, qd, xo, xod, tau, tau_d,
         )
-        .map_err(planar3_error);
+        .is_ok()
+    {
+        return Ok(());
     }
     closed_chain_dynamics_general(sys, ws, q, qd, xo, xod, tau, tau_d)
-}
-
-fn planar3_error((part, (row, pivot)): super::closed_chain_planar3::Failure) -> ModelError {
-    ModelError::NotPositiveDefinite {
-        what: if part == 0 {
-            "arm mass matrix"
-        } else {
-            "closed-chain constraint matrix J M⁻¹ Jᵀ + Wᵀ M_o⁻¹ W"
-        },
-        row,
-        pivot,
-    }
 }
 
 /// [`closed_chain_dynamics`] component by component (`arm_terms`, then the per-arm blocks and
