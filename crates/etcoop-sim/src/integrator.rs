@@ -218,20 +218,27 @@ impl Rk4 {
             plant.stage_derivative(t, y, tau, &mut self.k1)?;
             self.max_residual = self.max_residual.max(plant.constraint_residual());
         }
-        for i in 0..n {
-            self.tmp[i] = y[i] + 0.5 * dt * self.k1[i];
-        }
+        // The stage updates element by element as `y[i] + 0.5 * dt * k[i]` etc. (the factors
+        // `0.5 * dt` and `dt / 6.0` are evaluated first either way): zipped, without bounds checks.
+        let (h2, h6) = (0.5 * dt, dt / 6.0);
+        let stage = |tmp: &mut [f64], y: &[f64], h: f64, k: &[f64]| {
+            for ((t, y), k) in tmp.iter_mut().zip(y).zip(k) {
+                *t = y + h * k;
+            }
+        };
+        stage(&mut self.tmp[..n], y, h2, &self.k1[..n]);
         plant.stage_derivative(t + 0.5 * dt, &self.tmp, tau, &mut self.k2)?;
-        for i in 0..n {
-            self.tmp[i] = y[i] + 0.5 * dt * self.k2[i];
-        }
+        stage(&mut self.tmp[..n], y, h2, &self.k2[..n]);
         plant.stage_derivative(t + 0.5 * dt, &self.tmp, tau, &mut self.k3)?;
-        for i in 0..n {
-            self.tmp[i] = y[i] + dt * self.k3[i];
-        }
+        stage(&mut self.tmp[..n], y, dt, &self.k3[..n]);
         plant.stage_derivative(t + dt, &self.tmp, tau, &mut self.k4)?;
-        for i in 0..n {
-            y[i] += dt / 6.0 * (self.k1[i] + 2.0 * self.k2[i] + 2.0 * self.k3[i] + self.k4[i]);
+        let ks = self.k1[..n]
+            .iter()
+            .zip(&self.k2[..n])
+            .zip(&self.k3[..n])
+            .zip(&self.k4[..n]);
+        for (y, (((k1, k2), k3), k4)) in y.iter_mut().zip(ks) {
+            *y += h6 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
         }
         plant.project(y);
         self.steps += 1;
