@@ -33,7 +33,7 @@ struct Case {
 
 /// Paper-preset and random two-arm 3-joint systems; `perturb` adds joint offsets so that ε ≠ 0.
 fn cases(n: usize, perturb: f64) -> Vec<Case> {
-    let mut rng = Rng::new(0x9_1A_3);
+    let mut rng = Rng::new(0x91A3);
     (0..n)
         .map(|i| {
             let (sys, xo, q) = if i % 2 == 0 {
