@@ -1,6 +1,8 @@
 //! Benchmarks of the model's hot kernels on the paper's system.
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
-use etcoop_model::algorithms::closed_chain::closed_chain_dynamics;
+use etcoop_model::algorithms::closed_chain::{
+    closed_chain_acceleration, closed_chain_dynamics, closed_chain_dynamics_general,
+};
 use etcoop_model::presets::paper_system;
 
 fn bench(c: &mut Criterion) {
@@ -15,6 +17,45 @@ fn bench(c: &mut Criterion) {
     c.bench_function("closed_chain_dynamics (paper, k=2, n=3)", |b| {
         b.iter(|| {
             closed_chain_dynamics(
+                &sys,
+                &mut ws,
+                black_box(q.as_slice()),
+                qd.as_slice(),
+                xo,
+                xod,
+                &tau,
+                &tau_d,
+            )
+            .unwrap();
+            black_box(ws.xodd)
+        })
+    });
+    // The same evaluation on the component-wise path (`arm_terms`, the per-arm blocks, the
+    // tail): what `closed_chain_dynamics` ran for this shape before the one-pass kernel, with
+    // bit-identical results.
+    c.bench_function(
+        "closed_chain_dynamics_general (paper, k=2, n=3, component-wise)",
+        |b| {
+            b.iter(|| {
+                closed_chain_dynamics_general(
+                    &sys,
+                    &mut ws,
+                    black_box(q.as_slice()),
+                    qd.as_slice(),
+                    xo,
+                    xod,
+                    &tau,
+                    &tau_d,
+                )
+                .unwrap();
+                black_box(ws.xodd)
+            })
+        },
+    );
+    // An integrator stage (only q̈, ẍ_o, F, ε, ε̇ are stored).
+    c.bench_function("closed_chain_acceleration (paper, k=2, n=3, stage)", |b| {
+        b.iter(|| {
+            closed_chain_acceleration(
                 &sys,
                 &mut ws,
                 black_box(q.as_slice()),

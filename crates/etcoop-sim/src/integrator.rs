@@ -344,15 +344,15 @@ impl Rk4 {
             for i in 0..n {
                 tmp[i] = y[i] + h * dp::A21 * k1[i];
             }
-            plant.derivative(t + dp::C[0] * h, tmp, tau, k2)?;
+            plant.stage_derivative(t + dp::C[0] * h, tmp, tau, k2)?;
             for i in 0..n {
                 tmp[i] = y[i] + h * (dp::A3[0] * k1[i] + dp::A3[1] * k2[i]);
             }
-            plant.derivative(t + dp::C[1] * h, tmp, tau, k3)?;
+            plant.stage_derivative(t + dp::C[1] * h, tmp, tau, k3)?;
             for i in 0..n {
                 tmp[i] = y[i] + h * (dp::A4[0] * k1[i] + dp::A4[1] * k2[i] + dp::A4[2] * k3[i]);
             }
-            plant.derivative(t + dp::C[2] * h, tmp, tau, k4)?;
+            plant.stage_derivative(t + dp::C[2] * h, tmp, tau, k4)?;
             for i in 0..n {
                 tmp[i] = y[i]
                     + h * (dp::A5[0] * k1[i]
@@ -360,7 +360,7 @@ impl Rk4 {
                         + dp::A5[2] * k3[i]
                         + dp::A5[3] * k4[i]);
             }
-            plant.derivative(t + dp::C[3] * h, tmp, tau, k5)?;
+            plant.stage_derivative(t + dp::C[3] * h, tmp, tau, k5)?;
             for i in 0..n {
                 tmp[i] = y[i]
                     + h * (dp::A6[0] * k1[i]
@@ -369,7 +369,9 @@ impl Rk4 {
                         + dp::A6[3] * k4[i]
                         + dp::A6[4] * k5[i]);
             }
-            plant.derivative(t + h, tmp, tau, k6)?;
+            plant.stage_derivative(t + h, tmp, tau, k6)?;
+            // Stages 2–6 only feed the next stages; stage 7 (at the candidate state) is the full
+            // evaluation the workspace keeps when the step is accepted.
             let ynew = &mut self.ynew;
             for i in 0..n {
                 ynew[i] = y[i]
