@@ -3,13 +3,10 @@
 //! compiled system for repeated evaluation (e.g. inside a Python controller).
 use crate::convert::{array1, array2, floats};
 use crate::scenario::compiled;
-use etcoop_model::algorithms::{
-    coriolis::coriolis_matrix, crba::mass_matrix, forward_kinematics::update_kinematics,
-    grasp_map::grasp_map, gravity::gravity_torque, jacobian::tool_jacobian,
-    jacobian_derivative::tool_jacobian_derivative,
-};
-use etcoop_model::spatial::{SpatialArm, SpatialSystem};
-use etcoop_model::{ArmModel, SystemModel};
+use etcoop_model::algorithms::grasp_map::grasp_map;
+use etcoop_model::spatial::SpatialSystem;
+use etcoop_model::SystemModel;
+use etcoop_scenario::inspect::{arm_dynamics, arm_urdf, ArgError, PY_ARGS};
 use nalgebra::DMatrix;
 use numpy::{PyArray1, PyArray2};
 use pyo3::exceptions::PyValueError;
@@ -23,82 +20,37 @@ pub struct Model {
     spatial: Option<SpatialSystem>,
 }
 
-fn spatial_arm_of(model: &SpatialSystem, arm: usize) -> PyResult<&SpatialArm> {
-    if arm == 0 || arm > model.n_arms() {
-        return Err(PyValueError::new_err(format!(
-            "arm {arm}: the scenario has arms 1..={}",
-            model.n_arms()
-        )));
-    }
-    Ok(&model.arms[arm - 1])
+fn arg_error(e: ArgError) -> PyErr {
+    PyValueError::new_err(e.0)
 }
 
-/// `(q, qd)` of `n` joints from Python, checked as the CLI checks `--q`/`--qd`.
-fn joints(
-    arm: usize,
-    n: usize,
-    q: &Bound<'_, PyAny>,
-    qd: Option<&Bound<'_, PyAny>>,
-) -> PyResult<(Vec<f64>, Vec<f64>)> {
-    let q = floats(q, "q")?;
-    if q.len() != n {
-        return Err(PyValueError::new_err(format!(
-            "q: arm {arm} has {n} joints, got {} values",
-            q.len()
-        )));
-    }
-    let qd = match qd.filter(|o| !o.is_none()) {
-        Some(o) => floats(o, "qd")?,
-        None => vec![0.0; n],
-    };
-    if qd.len() != n {
-        return Err(PyValueError::new_err(format!(
-            "qd: arm {arm} has {n} joints, got {} values",
-            qd.len()
-        )));
-    }
-    if let Some(v) = q.iter().chain(&qd).find(|v| !v.is_finite()) {
-        return Err(PyValueError::new_err(format!(
-            "q/qd: values must be finite, got {v}"
-        )));
-    }
-    Ok((q, qd))
-}
-
-/// A spatial arm's dynamics, as `etcoop dynamics --json` prints them: M, C, G, the 6 × n tool
-/// Jacobian (rows v_x, v_y, v_z, ω_x, ω_y, ω_z), J̇q̇, the tool pose (position, then the unit
-/// quaternion (w, x, y, z)) and its rotation matrix.
-fn spatial_dynamics<'py>(
+/// One arm's dynamics as a dict of numpy arrays, as `etcoop dynamics --json` prints them
+/// (`q`, `qd` checked as the CLI checks `--q`/`--qd`; `qd = None` is zeros).
+fn dynamics_dict<'py>(
     py: Python<'py>,
-    model: &SpatialSystem,
+    model: &SystemModel,
+    spatial: Option<&SpatialSystem>,
     arm: usize,
     q: &Bound<'py, PyAny>,
     qd: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    use etcoop_model::spatial::algorithms as sa;
-    let a = spatial_arm_of(model, arm)?;
-    let (q, qd) = joints(arm, a.dof(), q, qd)?;
-    let mut d = a.data();
-    sa::forward_kinematics::update_kinematics(a, &mut d, &q, &qd);
-    sa::jacobian::tool_jacobian(a, &mut d);
-    sa::jacobian_derivative::tool_jacobian_derivative(a, &mut d, &qd);
-    sa::crba::mass_matrix(a, &mut d);
-    sa::coriolis::coriolis_matrix(a, &mut d);
-    sa::gravity::gravity_torque(a, &mut d, model.gravity);
-    let t = d.tool_pose.translation;
-    let quat = etcoop_model::spatial::se3::rotation_to_quat(&d.tool_pose.rotation);
-    let pose: Vec<f64> = [t.x, t.y, t.z].iter().chain(quat.iter()).copied().collect();
-    let r = d.tool_pose.rotation;
-    let rot = DMatrix::from_fn(3, 3, |i, j| r[(i, j)]);
+    let q = floats(q, "q")?;
+    let qd = match qd.filter(|o| !o.is_none()) {
+        Some(o) => Some(floats(o, "qd")?),
+        None => None,
+    };
+    let d = arm_dynamics(model, spatial, arm, &q, qd.as_deref(), PY_ARGS).map_err(arg_error)?;
     let out = PyDict::new(py);
-    out.set_item("arm", arm)?;
-    out.set_item("q", array1(py, &q))?;
-    out.set_item("qd", array1(py, &qd))?;
-    out.set_item("tool_pose", array1(py, &pose))?;
-    out.set_item("tool_rotation", array2(py, &rot))?;
+    out.set_item("arm", d.arm)?;
+    out.set_item("q", array1(py, &d.q))?;
+    out.set_item("qd", array1(py, &d.qd))?;
+    out.set_item("tool_pose", array1(py, &d.tool_pose))?;
+    if let Some(r) = &d.tool_rotation {
+        out.set_item("tool_rotation", array2(py, r))?;
+    }
     out.set_item("M", array2(py, &d.mass))?;
     out.set_item("C", array2(py, &d.coriolis))?;
-    out.set_item("G", array1(py, d.gravity.as_slice()))?;
+    out.set_item("G", array1(py, &d.gravity))?;
     out.set_item("J", array2(py, &d.jac))?;
     out.set_item("Jdot_qd", array1(py, &d.jdot_qd))?;
     Ok(out)
@@ -113,46 +65,6 @@ impl Model {
         }
         Ok(&self.model)
     }
-}
-
-fn arm_of(model: &SystemModel, arm: usize) -> PyResult<&ArmModel> {
-    if arm == 0 || arm > model.n_arms() {
-        return Err(PyValueError::new_err(format!(
-            "arm {arm}: the scenario has arms 1..={}",
-            model.n_arms()
-        )));
-    }
-    Ok(&model.arms[arm - 1])
-}
-
-fn arm_dynamics<'py>(
-    py: Python<'py>,
-    model: &SystemModel,
-    arm: usize,
-    q: &Bound<'py, PyAny>,
-    qd: Option<&Bound<'py, PyAny>>,
-) -> PyResult<Bound<'py, PyDict>> {
-    let a = arm_of(model, arm)?;
-    let (q, qd) = joints(arm, a.dof(), q, qd)?;
-    // The same evaluation as `etcoop dynamics`.
-    let mut d = a.data();
-    update_kinematics(a, &mut d, &q, &qd);
-    tool_jacobian(a, &mut d);
-    tool_jacobian_derivative(a, &mut d, &qd);
-    mass_matrix(a, &mut d);
-    coriolis_matrix(a, &mut d);
-    gravity_torque(a, &mut d, model.gravity);
-    let out = PyDict::new(py);
-    out.set_item("arm", arm)?;
-    out.set_item("q", array1(py, &q))?;
-    out.set_item("qd", array1(py, &qd))?;
-    out.set_item("tool_pose", array1(py, &d.tool_pose))?;
-    out.set_item("M", array2(py, &d.mass))?;
-    out.set_item("C", array2(py, &d.coriolis))?;
-    out.set_item("G", array1(py, d.gravity.as_slice()))?;
-    out.set_item("J", array2(py, &d.jac))?;
-    out.set_item("Jdot_qd", array1(py, &d.jdot_qd))?;
-    Ok(out)
 }
 
 #[pymethods]
@@ -178,10 +90,7 @@ impl Model {
         q: &Bound<'py, PyAny>,
         qd: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        match &self.spatial {
-            Some(sp) => spatial_dynamics(py, sp, arm, q, qd),
-            None => arm_dynamics(py, &self.model, arm, q, qd),
-        }
+        dynamics_dict(py, &self.model, self.spatial.as_ref(), arm, q, qd)
     }
 
     /// The grasp map W (3 × 3k) at the object pose `xo`: `W F` is the wrench of the
@@ -287,17 +196,12 @@ pub fn dynamics<'py>(
     let Some(q) = q else {
         return Err(PyValueError::new_err("q: the joint positions are needed"));
     };
-    match &c.spatial {
-        Some(sp) => spatial_dynamics(py, &sp.model, arm, q, qd),
-        None => arm_dynamics(py, &c.model, arm, q, qd),
-    }
+    let spatial = c.spatial.as_ref().map(|s| &s.model);
+    dynamics_dict(py, &c.model, spatial, arm, q, qd)
 }
 
 fn urdf_of(model: &SystemModel, spatial: Option<&SpatialSystem>, arm: usize) -> PyResult<String> {
-    Ok(match spatial {
-        Some(s) => etcoop_model::spatial::urdf::spatial_arm_to_urdf(spatial_arm_of(s, arm)?),
-        None => etcoop_model::urdf::arm_to_urdf(arm_of(model, arm)?),
-    })
+    arm_urdf(model, spatial, arm, PY_ARGS).map_err(arg_error)
 }
 
 /// `etcoop export-urdf SCENARIO --arm ARM`: the arm's URDF text.

@@ -10,6 +10,7 @@ pub mod builtins;
 pub mod compile;
 pub mod decode;
 pub mod error;
+pub mod inspect;
 pub mod kernels;
 pub mod network;
 pub mod overrides;

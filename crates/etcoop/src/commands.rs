@@ -1,11 +1,6 @@
 //! The subcommands' bodies.
 use crate::{note, out};
-use anyhow::{bail, Result};
-use etcoop_model::algorithms::{
-    coriolis::coriolis_matrix, crba::mass_matrix, forward_kinematics::update_kinematics,
-    gravity::gravity_torque, jacobian::tool_jacobian,
-    jacobian_derivative::tool_jacobian_derivative,
-};
+use anyhow::Result;
 use nalgebra::DMatrix;
 use std::path::Path;
 use std::process::ExitCode;
@@ -94,15 +89,9 @@ fn mat_rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
         .collect()
 }
 
-/// The 1-based `--arm` of a model, or a clear error.
-pub fn arm_of(model: &etcoop_model::SystemModel, arm: usize) -> Result<&etcoop_model::ArmModel> {
-    if arm == 0 || arm > model.n_arms() {
-        bail!("--arm {arm}: the scenario has arms 1..={}", model.n_arms());
-    }
-    Ok(&model.arms[arm - 1])
-}
-
-/// `etcoop dynamics`.
+/// `etcoop dynamics`: one arm's M, C, G, tool Jacobian (planar 3 × n; spatial 6 × n, rows v_x,
+/// v_y, v_z, ω_x, ω_y, ω_z, world axes at the tool point), J̇q̇ and tool pose (planar (x, z, φ);
+/// spatial position first, then the unit quaternion (w, x, y, z), and the rotation matrix).
 pub fn dynamics(
     scenario: &str,
     arm: usize,
@@ -111,139 +100,50 @@ pub fn dynamics(
     json: bool,
     sets: &[String],
 ) -> Result<()> {
+    use etcoop_scenario::inspect::{arm_dynamics, CLI_ARGS};
     let c = etcoop_scenario::load(scenario, sets)?;
-    if let Some(sp) = &c.spatial {
-        return dynamics_spatial(&sp.model, arm, q, qd, json);
-    }
-    let a = arm_of(&c.model, arm)?;
-    let n = a.dof();
-    if q.len() != n {
-        bail!("--q: arm {arm} has {n} joints, got {} values", q.len());
-    }
-    let qd: Vec<f64> = if qd.is_empty() {
-        vec![0.0; n]
-    } else {
-        qd.to_vec()
-    };
-    if qd.len() != n {
-        bail!("--qd: arm {arm} has {n} joints, got {} values", qd.len());
-    }
-    if let Some(v) = q.iter().chain(&qd).find(|v| !v.is_finite()) {
-        bail!("--q/--qd: values must be finite, got {v}");
-    }
-    let mut d = a.data();
-    update_kinematics(a, &mut d, q, &qd);
-    tool_jacobian(a, &mut d);
-    tool_jacobian_derivative(a, &mut d, &qd);
-    mass_matrix(a, &mut d);
-    coriolis_matrix(a, &mut d);
-    gravity_torque(a, &mut d, c.model.gravity);
-    let value = serde_json::json!({
-        "arm": arm,
-        "q": q,
-        "qd": qd,
-        "tool_pose": d.tool_pose,
-        "M": mat_rows(&d.mass),
-        "C": mat_rows(&d.coriolis),
-        "G": d.gravity.as_slice(),
-        "J": mat_rows(&d.jac),
-        "Jdot_qd": d.jdot_qd,
-    });
+    let spatial = c.spatial.as_ref().map(|s| &s.model);
+    let qd = (!qd.is_empty()).then_some(qd);
+    let d = arm_dynamics(&c.model, spatial, arm, q, qd, CLI_ARGS)?;
     let text = if json {
+        let mut value = serde_json::json!({
+            "arm": d.arm,
+            "q": d.q,
+            "qd": d.qd,
+            "tool_pose": d.tool_pose,
+            "M": mat_rows(&d.mass),
+            "C": mat_rows(&d.coriolis),
+            "G": d.gravity,
+            "J": mat_rows(&d.jac),
+            "Jdot_qd": d.jdot_qd,
+        });
+        if let Some(r) = &d.tool_rotation {
+            value["tool_rotation"] = serde_json::json!(mat_rows(r));
+        }
         serde_json::to_string_pretty(&value)? + "\n"
     } else {
         use std::fmt::Write as _;
         let mut t = String::new();
-        writeln!(t, "arm {arm} ({}) at q = {q:?}, qd = {qd:?}", a.name)?;
-        writeln!(t, "tool pose (x, z, phi) = {:?}", d.tool_pose)?;
+        writeln!(
+            t,
+            "arm {arm} ({}) at q = {:?}, qd = {:?}",
+            d.name, d.q, d.qd
+        )?;
+        if d.tool_rotation.is_some() {
+            writeln!(t, "tool pose (x, y, z, qw, qx, qy, qz) = {:?}", d.tool_pose)?;
+        } else {
+            writeln!(t, "tool pose (x, z, phi) = {:?}", d.tool_pose)?;
+        }
         writeln!(t, "M ={}", d.mass)?;
         writeln!(t, "C ={}", d.coriolis)?;
-        writeln!(t, "G = {:?}", d.gravity.as_slice())?;
-        writeln!(t, "J ={}", d.jac)?;
+        writeln!(t, "G = {:?}", d.gravity)?;
+        if d.tool_rotation.is_some() {
+            writeln!(t, "J (rows v_x v_y v_z w_x w_y w_z) ={}", d.jac)?;
+        } else {
+            writeln!(t, "J ={}", d.jac)?;
+        }
         writeln!(t, "Jdot*qd = {:?}", d.jdot_qd)?;
         t
-    };
-    out::stdout(&text)?;
-    Ok(())
-}
-
-/// The 1-based `--arm` of a spatial model, or a clear error.
-pub fn spatial_arm_of(
-    model: &etcoop_model::spatial::SpatialSystem,
-    arm: usize,
-) -> Result<&etcoop_model::spatial::SpatialArm> {
-    if arm == 0 || arm > model.n_arms() {
-        bail!("--arm {arm}: the scenario has arms 1..={}", model.n_arms());
-    }
-    Ok(&model.arms[arm - 1])
-}
-
-/// `etcoop dynamics` for a spatial arm: M, C, G, the 6 × n tool Jacobian (rows v_x, v_y, v_z,
-/// ω_x, ω_y, ω_z, world axes at the tool point), J̇q̇ and the tool pose (position first, then
-/// the unit quaternion (w, x, y, z); also the rotation matrix).
-fn dynamics_spatial(
-    model: &etcoop_model::spatial::SpatialSystem,
-    arm: usize,
-    q: &[f64],
-    qd: &[f64],
-    json: bool,
-) -> Result<()> {
-    use etcoop_model::spatial::algorithms as sa;
-    let a = spatial_arm_of(model, arm)?;
-    let n = a.dof();
-    if q.len() != n {
-        bail!("--q: arm {arm} has {n} joints, got {} values", q.len());
-    }
-    let qd: Vec<f64> = if qd.is_empty() {
-        vec![0.0; n]
-    } else {
-        qd.to_vec()
-    };
-    if qd.len() != n {
-        bail!("--qd: arm {arm} has {n} joints, got {} values", qd.len());
-    }
-    if let Some(v) = q.iter().chain(&qd).find(|v| !v.is_finite()) {
-        bail!("--q/--qd: values must be finite, got {v}");
-    }
-    let mut d = a.data();
-    sa::forward_kinematics::update_kinematics(a, &mut d, q, &qd);
-    sa::jacobian::tool_jacobian(a, &mut d);
-    sa::jacobian_derivative::tool_jacobian_derivative(a, &mut d, &qd);
-    sa::crba::mass_matrix(a, &mut d);
-    sa::coriolis::coriolis_matrix(a, &mut d);
-    sa::gravity::gravity_torque(a, &mut d, model.gravity);
-    let t = d.tool_pose.translation;
-    let quat = etcoop_model::spatial::se3::rotation_to_quat(&d.tool_pose.rotation);
-    let pose: Vec<f64> = [t.x, t.y, t.z].iter().chain(quat.iter()).copied().collect();
-    let r = d.tool_pose.rotation;
-    let rot: Vec<Vec<f64>> = (0..3)
-        .map(|i| (0..3).map(|j| r[(i, j)]).collect())
-        .collect();
-    let value = serde_json::json!({
-        "arm": arm,
-        "q": q,
-        "qd": qd,
-        "tool_pose": pose,
-        "tool_rotation": rot,
-        "M": mat_rows(&d.mass),
-        "C": mat_rows(&d.coriolis),
-        "G": d.gravity.as_slice(),
-        "J": mat_rows(&d.jac),
-        "Jdot_qd": d.jdot_qd,
-    });
-    let text = if json {
-        serde_json::to_string_pretty(&value)? + "\n"
-    } else {
-        use std::fmt::Write as _;
-        let mut s = String::new();
-        writeln!(s, "arm {arm} ({}) at q = {q:?}, qd = {qd:?}", a.name)?;
-        writeln!(s, "tool pose (x, y, z, qw, qx, qy, qz) = {pose:?}")?;
-        writeln!(s, "M ={}", d.mass)?;
-        writeln!(s, "C ={}", d.coriolis)?;
-        writeln!(s, "G = {:?}", d.gravity.as_slice())?;
-        writeln!(s, "J (rows v_x v_y v_z w_x w_y w_z) ={}", d.jac)?;
-        writeln!(s, "Jdot*qd = {:?}", d.jdot_qd)?;
-        s
     };
     out::stdout(&text)?;
     Ok(())

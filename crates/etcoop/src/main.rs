@@ -246,12 +246,13 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
             sets,
         } => {
             let c = etcoop_scenario::load(&scenario, &sets)?;
-            let text = match &c.spatial {
-                Some(s) => etcoop_model::spatial::urdf::spatial_arm_to_urdf(
-                    commands::spatial_arm_of(&s.model, arm)?,
-                ),
-                None => etcoop_model::urdf::arm_to_urdf(commands::arm_of(&c.model, arm)?),
-            };
+            let spatial = c.spatial.as_ref().map(|s| &s.model);
+            let text = etcoop_scenario::inspect::arm_urdf(
+                &c.model,
+                spatial,
+                arm,
+                etcoop_scenario::inspect::CLI_ARGS,
+            )?;
             match out {
                 Some(p) => out::write(&p, text)?,
                 None => out::stdout(&text)?,
