@@ -5,6 +5,8 @@
 #      in a fresh virtualenv, then its pytest suite (parity with the CLI built by step 1, custom
 #      Python blocks, sweeps on rayon, a process pool, a 2-worker Dask LocalCluster and Ray,
 #      the examples).
+#   3. the 3-D replay checked by rerun's own CLI: target/debug/etcoop-replay writes paper-3d's
+#      .rrd, `rerun rrd verify` (rerun-sdk==0.36.3 from PyPI, the CLI only: --no-deps) loads it.
 # Needs the Rust toolchain, python3 (>= 3.9, with venv and pip) and PyPI. PYTHON=... picks the
 # interpreter; the wheel is built in target/py (reused by the next run).
 set -euo pipefail
@@ -18,6 +20,7 @@ cargo test --workspace
 # CLI's integration tests); a separate `cargo build -p etcoop` would resolve features for one
 # package only and rebuild every dependency (measured: 3 min 56 s on a clean clone).
 test -x target/debug/etcoop || { echo "target/debug/etcoop was not built by cargo test" >&2; exit 1; }
+test -x target/debug/etcoop-replay || { echo "target/debug/etcoop-replay was not built by cargo test" >&2; exit 1; }
 
 py=${PYTHON:-python3}
 work=$(mktemp -d)
@@ -38,3 +41,18 @@ echo "== pytest crates/etcoop-py/tests"
 cd "$work"  # import the installed package, not the source tree
 PYTHONDONTWRITEBYTECODE=1 ETCOOP_CLI="$repo/target/debug/etcoop" \
     "$work/venv/bin/python" -m pytest -p no:cacheprovider -q "$repo/crates/etcoop-py/tests"
+
+echo "== the replay: etcoop-replay paper-3d, then rerun rrd verify (rerun-sdk==0.36.3, the viewer's CLI)"
+start=$(date +%s)
+"$repo/target/debug/etcoop-replay" paper-3d "$work/paper-3d.rrd"
+"$work/venv/bin/pip" install --quiet --no-deps "rerun-sdk==0.36.3"
+# A private config dir: analytics off, the user's rerun settings untouched.
+export XDG_CONFIG_HOME="$work/rerun-config"
+"$work/venv/bin/rerun" analytics disable >/dev/null 2>&1
+"$work/venv/bin/rerun" --version
+"$work/venv/bin/rerun" rrd verify "$work/paper-3d.rrd"
+"$work/venv/bin/rerun" rrd print "$work/paper-3d.rrd" > "$work/rrd-print.txt"
+for e in world/arm1 world/arm2 world/object world/desired_path world/events; do
+    grep -q "$e" "$work/rrd-print.txt" || { echo "rerun rrd print: no entity $e" >&2; exit 1; }
+done
+echo "replay check: $(( $(date +%s) - start )) s"
