@@ -35,9 +35,9 @@
 //! One chunk per entity (all its rows), after a `SetStoreInfo` message. Row and chunk ids are
 //! rerun TUIDs built from a fixed epoch ([`ID_EPOCH_NANOS`]) and a counter instead of the wall
 //! clock, and the recording id is derived from the application id, so two writes of the same
-//! run hold the same recording (same ids, times and values, same size; test `replay.rs`). They
-//! are not byte-identical: arrow's IPC writer serialises each chunk's schema metadata, a
-//! `HashMap`, in its per-process random order.
+//! run hold the same recording (same ids, times and values; test `replay.rs`). They are not
+//! byte-identical, nor always of the same size: arrow's IPC writer serialises each chunk's
+//! schema metadata, a `HashMap`, in a random order, which LZ4 then compresses differently.
 #![warn(missing_docs)]
 
 use etcoop_model::spatial::scene::arm_skeleton;

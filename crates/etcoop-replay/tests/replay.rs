@@ -180,12 +180,15 @@ fn rrd_round_trip_holds_arms_object_path_and_events() {
         assert!((row.scalars[0] - 1e3 * epx[k]).abs() < 1e-9);
     }
 
-    // Same run, same recording: the same ids, entities, times and values, and the same size.
-    // (Not the same bytes: arrow writes each chunk's schema metadata, a HashMap, in its
-    // per-process random order.)
+    // Same run, same recording: the same ids, entities, times and values. (Not the same bytes,
+    // nor always the same size: arrow writes each chunk's schema metadata, a HashMap, in a
+    // random order, and LZ4 compresses the orders differently.)
     let again = dir.join("again.rrd");
     let s2 = write_rrd(&again, "etcoop-paper-3d", sys, &out.trace).expect("write again");
-    assert_eq!(s2, stats);
+    assert_eq!(
+        (s2.frames, s2.events, s2.event_rows),
+        (stats.frames, stats.events, stats.event_rows)
+    );
     assert_eq!(read_rrd(&again).expect("read again"), r);
     std::fs::remove_dir_all(&dir).ok();
 }
