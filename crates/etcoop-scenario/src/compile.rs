@@ -527,7 +527,7 @@ fn reference_frequency(spec: &ScenarioSpec) -> Option<f64> {
     }
 }
 
-fn check_belief(b: &BeliefSpec) -> Result<(), ScenarioError> {
+pub(crate) fn check_belief(b: &BeliefSpec) -> Result<(), ScenarioError> {
     for (n, v) in [
         ("belief.link_mass", b.link_mass),
         ("belief.link_inertia", b.link_inertia),
@@ -742,13 +742,15 @@ impl Compiled {
     /// A fresh controller for this scenario.
     pub fn controller(&self) -> Box<dyn Controller> {
         if let Some(s) = &self.spatial {
-            if let Some(c) = crate::spatial::controller_3d(&self.spec.controller, &s.model) {
+            if let Some(c) =
+                crate::spatial::controller_3d(&self.spec.controller, &s.model, &self.spec.belief)
+            {
                 return c;
             }
             return match &self.spec.controller {
                 ControllerSpec::GravityCompensation { model_error } => Box::new(
                     etcoop_sim::controllers::spatial_gravity_compensation::SpatialGravityCompensation::new(
-                        crate::spatial::belief_spatial(&s.model, *model_error),
+                        crate::spatial::belief_spatial(&s.model, &self.spec.belief, *model_error),
                     ),
                 ),
                 // compile_spatial admits no other kind.

@@ -3,12 +3,12 @@
 //! arm is; then every arm must be, and the planar-only fields must be absent (and vice versa).
 //! Validation happens here, once, with the field paths of the file.
 use crate::compile::{
-    check_interference, check_reference, check_trigger, check_trigger_signals, field, finite,
-    non_negative, positive, Compiled,
+    check_belief, check_interference, check_reference, check_trigger, check_trigger_signals, field,
+    finite, non_negative, positive, Compiled,
 };
 use crate::error::ScenarioError;
 use crate::spec::{
-    ArmSpec, ControllerSpec, Engine, Evaluation, PlantSpec, RapierWeld, ScenarioSpec,
+    ArmSpec, BeliefSpec, ControllerSpec, Engine, Evaluation, PlantSpec, RapierWeld, ScenarioSpec,
 };
 use etcoop_model::spatial::presets::scorbot_er_vplus;
 use etcoop_model::spatial::se3::{rpy_to_rotation, Mat3, Pose, Vec3};
@@ -373,6 +373,7 @@ pub fn compile_spatial(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
             "the paper's disturbance is defined for the planar 3R arms; a spatial scenario supports `none`",
         ));
     }
+    check_belief(&spec.belief)?;
     match &spec.controller {
         ControllerSpec::None => {}
         ControllerSpec::GravityCompensation { model_error } => {
@@ -510,7 +511,6 @@ fn check_3d(p: &SpatialBacksteppingParams, model: &SpatialSystem) -> Result<(), 
     for (n, v) in [
         ("kappa", p.kappa),
         ("damping_max", p.damping_max),
-        ("payload_belief", p.payload_belief),
         ("adaptation.links", p.adaptation.links),
         ("adaptation.payload", p.adaptation.payload),
         ("adaptation.payload_inertia", p.adaptation.payload_inertia),
@@ -558,10 +558,12 @@ fn check_3d(p: &SpatialBacksteppingParams, model: &SpatialSystem) -> Result<(), 
     Ok(())
 }
 
-/// The 3-D law of a spatial scenario's controller section (`None` for the other kinds).
+/// The 3-D law of a spatial scenario's controller section (`None` for the other kinds), with
+/// its model from `[belief]` (and the law's `model_error`).
 pub fn controller_3d(
     c: &ControllerSpec,
     model: &SpatialSystem,
+    b: &BeliefSpec,
 ) -> Option<Box<dyn etcoop_sim::controllers::Controller>> {
     use etcoop_sim::controllers::adaptive_backstepping::Variant;
     use etcoop_sim::controllers::spatial_backstepping::SpatialBackstepping;
@@ -574,7 +576,7 @@ pub fn controller_3d(
     Some(Box::new(SpatialBackstepping::new(
         v,
         p.clone(),
-        belief_spatial_arms(model, p.model_error),
+        belief_spatial(model, b, p.model_error),
     )))
 }
 
@@ -612,29 +614,43 @@ pub fn servos(c: &ControllerSpec, model: &SpatialSystem) -> Vec<Option<JointServ
     out
 }
 
-/// The 3-D laws' belief: the arms' masses, inertias and rotor inertias scaled by
-/// `1 + model_error`, the object exact (its belief is the law's `payload_belief`).
-pub fn belief_spatial_arms(model: &SpatialSystem, model_error: f64) -> SpatialSystem {
-    let mut b = belief_spatial(model, model_error);
-    b.object = model.object.clone();
-    b
-}
-
-/// The controller's belief of a spatial system: masses, inertias and rotor inertias (links and
-/// object) scaled by `1 + model_error`; geometry exact.
-pub fn belief_spatial(model: &SpatialSystem, model_error: f64) -> SpatialSystem {
+/// The controller's belief of a spatial system, as for the planar scenarios
+/// ([`crate::compile::belief`]): the `[belief]` factors on the link masses, link inertias, rotor
+/// inertias, the object's mass and inertia and the joints' friction, then masses and inertias
+/// (links and object) × `1 + model_error`; geometry exact.
+pub fn belief_spatial(model: &SpatialSystem, b: &BeliefSpec, model_error: f64) -> SpatialSystem {
     let s = 1.0 + model_error;
-    let mut b = model.clone();
-    for a in &mut b.arms {
+    let mut m = model.clone();
+    for a in &mut m.arms {
         for l in &mut a.bodies {
-            l.mass *= s;
-            l.inertia *= s;
-            l.rotor_inertia *= s;
+            l.mass *= b.link_mass * s;
+            l.inertia *= b.link_inertia * s;
+            l.rotor_inertia *= b.rotor_inertia * s;
+            l.friction *= b.friction;
+            l.coulomb *= b.friction;
         }
     }
-    b.object.mass *= s;
-    b.object.inertia *= s;
-    b
+    m.object.mass *= b.object_mass * s;
+    m.object.inertia *= b.object_inertia * s;
+    m
+}
+
+/// Fields that were removed from spatial scenarios, with what replaces them:
+/// `controller.payload_belief` (issue 9: the 3-D laws take their model from `[belief]`).
+pub fn removed_fields(v: &toml::Value) -> Result<(), (String, String)> {
+    if v.get("controller")
+        .and_then(|c| c.get("payload_belief"))
+        .is_some()
+    {
+        return Err((
+            "controller.payload_belief".into(),
+            "was removed: the 3-D laws take their model from `[belief]` like every controller; \
+             use belief.object_mass and belief.object_inertia (0 = payload unknown, 1 = known; \
+             docs/scenarios.md)"
+                .into(),
+        ));
+    }
+    Ok(())
 }
 
 /// Make relative `arms[].urdf` paths relative to `dir` (the scenario file's directory).

@@ -493,6 +493,7 @@ pub enum ControllerSpec {
 /// field paths in errors (two phases, [`crate::decode`]). Returns `(path, message)` on failure.
 pub fn from_value(mut v: toml::Value) -> Result<ScenarioSpec, (String, String)> {
     expand_presets(&mut v)?;
+    crate::spatial::removed_fields(&v)?;
     decode::numbers(&v, "")?;
     for (key, kinds) in TAGGED {
         if let Some(t) = v.get(key) {

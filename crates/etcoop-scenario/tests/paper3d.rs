@@ -73,4 +73,31 @@ fn the_3d_laws_are_refused_where_they_do_not_apply() {
     assert!(e.to_string().contains("controller.c3"), "{e}");
     let e = err("paper-3d", "controller.adaptation.bound=2");
     assert!(e.to_string().contains("controller.adaptation.bound"), "{e}");
+    // The model comes from [belief]; the removed per-law field names its replacement.
+    let e = err("paper-3d", "controller.payload_belief=1");
+    let msg = e.to_string();
+    assert!(
+        msg.contains("controller.payload_belief") && msg.contains("belief.object_mass"),
+        "{e}"
+    );
+    let e = err("paper-3d", "belief.object_mass=-1");
+    assert!(e.to_string().contains("belief.object_mass"), "{e}");
+}
+
+/// paper-3d takes its model from `[belief]` (as the planar scenarios): the payload unknown by
+/// default; `belief.object_mass = object_inertia = 1` (known payload) changes the run, and with
+/// the adaptation off the known payload tracks where the unknown one does not.
+#[test]
+fn paper_3d_takes_its_model_from_belief() {
+    let unknown = metrics(&["controller.adaptation.payload=0"]);
+    let known = metrics(&[
+        "controller.adaptation.payload=0",
+        "belief.object_mass=1",
+        "belief.object_inertia=1",
+    ]);
+    show("belief payload 0, no adaptation", &unknown);
+    show("belief payload 1, no adaptation", &known);
+    // Without the payload's weight in its model the law sags in p_z and pitches.
+    assert!(known.iav_error[1] < 0.5 * unknown.iav_error[1]);
+    assert!(known.max_error_after_window[2] < 0.5 * unknown.max_error_after_window[2]);
 }

@@ -1,7 +1,7 @@
 //! Run the paper's 3-D chain under a 3-D law from the command line (a tuning and inspection
 //! aid; the scenario layer is the supported way): `cargo run --release -p etcoop-sim --example
 //! spatial_run -- [key=value …]` with keys `law` (proposed|auab|ab), `trigger` (tt|lyap),
-//! `dt`, `T`, `xi`, `eps`, `c2`, `c3`, `c1`, `kappa`, `dmax`, `payload` (belief fraction), `gpay`
+//! `dt`, `T`, `xi`, `eps`, `c2`, `c3`, `c1`, `kappa`, `dmax`, `payload` (belief fraction of the object's mass and inertia), `gpay`
 //! (payload adaptation gain), `mode` (full|servo), `csv` (write the trace to this file).
 use etcoop_model::spatial::presets::{paper_3d_ik_guess, paper_3d_system};
 use etcoop_model::spatial::se3::Pose;
@@ -18,28 +18,52 @@ use etcoop_sim::triggers::time_triggered::TimeTriggered;
 use etcoop_sim::triggers::TriggerRule;
 use etcoop_sim::{Blocks, RunConfig, Simulation};
 
-/// Logs why the wrapped Lyapunov rule fired (debug aid).
-struct Logged(Lyapunov, bool);
+/// Counts (and optionally logs) why the wrapped Lyapunov rule fired, with an optional dwell
+/// time (no evaluation within `dwell` s of the last event: a time-regularised rule).
+struct Logged {
+    rule: Lyapunov,
+    log: bool,
+    dwell: f64,
+    last: f64,
+    /// Events by the Lyapunov part, by the internal-force companion; events after 2 s.
+    counts: std::sync::Arc<std::sync::Mutex<[u64; 3]>>,
+}
 impl TriggerRule for Logged {
     fn name(&self) -> String {
-        self.0.name()
+        self.rule.name()
     }
     fn decide(
         &mut self,
         ctx: &etcoop_sim::triggers::TriggerContext,
         x: &mut [f64],
     ) -> Result<bool, etcoop_sim::SimError> {
-        let fire = self.0.decide(ctx, x)?;
-        if fire && self.1 {
+        if !ctx.first && ctx.t - self.last < self.dwell - 1e-9 {
+            return Ok(false);
+        }
+        let fire = self.rule.decide(ctx, x)?;
+        if fire {
+            self.last = ctx.t;
+        }
+        if fire && !ctx.first {
             if let Some(s) = ctx.signals {
-                let lt = etcoop_sim::triggers::lyapunov::lyapunov_term(ctx, &s.eta_e3, true);
+                let p = &self.rule.p;
+                let lt =
+                    etcoop_sim::triggers::lyapunov::lyapunov_term(ctx, &s.eta_e3, p.cauchy_schwarz);
                 let mut buf = Vec::new();
                 let it =
                     etcoop_sim::triggers::lyapunov::internal_term(ctx, &s.internal_map, &mut buf);
-                let em: Vec<String> = (0..ctx.tau.len())
-                    .map(|j| format!("{:.2}", ctx.em(j)))
-                    .collect();
-                println!("t={:.2} lyap {:.3e} xiD {:.3e} |ηe3| {:.2e} |em| {:.2e} int {:.3} ef {:.3} em [{}]", ctx.t, lt, 0.9 * s.dissipation, s.eta_e3.iter().map(|v| v*v).sum::<f64>().sqrt(), ctx.em_norm(), it, s.internal_force_error, em.join(" "));
+                let by_lyap = lt - p.xi * s.dissipation - p.epsilon >= 0.0;
+                let mut c = self.counts.lock().unwrap();
+                c[if by_lyap { 0 } else { 1 }] += 1;
+                if ctx.t >= 2.0 {
+                    c[2] += 1;
+                }
+                if self.log {
+                    let em: Vec<String> = (0..ctx.tau.len())
+                        .map(|j| format!("{:.2}", ctx.em(j)))
+                        .collect();
+                    println!("t={:.2} {} lyap {:.3e} xiD {:.3e} |ηe3| {:.2e} |em| {:.2e} int {:.3} ef {:.3} em [{}]", ctx.t, if by_lyap { "L" } else { "F" }, lt, p.xi * s.dissipation, s.eta_e3.iter().map(|v| v*v).sum::<f64>().sqrt(), ctx.em_norm(), it, s.internal_force_error, em.join(" "));
+                }
             }
         }
         Ok(fire)
@@ -67,7 +91,7 @@ fn main() {
     p.c3 = get("c3", p.c3);
     p.kappa = get("kappa", p.kappa);
     p.damping_max = get("dmax", p.damping_max);
-    p.payload_belief = get("payload", p.payload_belief);
+    p.delta = get("delta", p.delta);
     p.adaptation.payload = get("gpay", p.adaptation.payload);
     p.adaptation.payload_inertia = get("gin", p.adaptation.payload_inertia);
     p.force.kfi = get("kfi", p.force.kfi);
@@ -85,23 +109,31 @@ fn main() {
     };
     let dt = get("dt", 0.05);
     let duration = get("T", 6.3);
+    let counts = std::sync::Arc::new(std::sync::Mutex::new([0u64; 3]));
     let trigger: Box<dyn TriggerRule> =
         match args.get("trigger").map(|s| s.as_str()).unwrap_or("lyap") {
             "tt" => Box::new(TimeTriggered),
-            _ => Box::new(Logged(
-                Lyapunov::new(LyapunovParams {
+            "rel" => Box::new(etcoop_sim::triggers::relative::Relative {
+                delta: get("rdelta", 0.02),
+                m1: get("m1", 0.1),
+            }),
+            _ => Box::new(Logged {
+                rule: Lyapunov::new(LyapunovParams {
                     xi: get("xi", 0.9),
-                    epsilon: get("eps", 1e-3),
+                    epsilon: get("eps", 0.01),
                     xi_f: get("xif", 0.3),
-                    epsilon_f: get("epsf", 0.5),
+                    epsilon_f: get("epsf", 2.0),
                     internal_force: get("ifc", 1.0) > 0.0,
                     cauchy_schwarz: get("cs", 1.0) > 0.0,
                 }),
-                get("log", 0.0) > 0.0,
-            )),
+                log: get("log", 0.0) > 0.0,
+                dwell: get("dwell", 0.0),
+                last: 0.0,
+                counts: counts.clone(),
+            }),
         };
     let start = SpatialStart {
-        pose: Pose::from_translation([0.15, 0.0, 0.1]),
+        pose: Pose::from_translation([get("x0", 0.15), 0.0, 0.1]),
         twist: [0.0; 6],
         q_guess: paper_3d_ik_guess(),
     };
@@ -131,12 +163,12 @@ fn main() {
         duration,
         sample_time: dt,
         plant_step: 0.001,
-        x0: [0.15, 0.1, 0.0],
+        x0: [get("x0", 0.15), 0.1, 0.0],
         v0: [0.0; 3],
         reference: Some(Trajectory::Lemniscate {
             center: [0.1, 0.1],
-            amplitude: 0.05,
-            rate: 1.0,
+            amplitude: get("amp", 0.05),
+            rate: get("rate", 1.0),
             phi: 0.0,
         }),
         continuous: false,
@@ -146,7 +178,11 @@ fn main() {
         kernels: None,
         integrator: Default::default(),
     };
-    let ctrl = SpatialBackstepping::new(variant, p, sys);
+    // The controller's belief: the payload scaled by `payload` (0 = unknown, as paper-3d).
+    let mut belief = sys.clone();
+    belief.object.mass *= get("payload", 0.0);
+    belief.object.inertia *= get("payload", 0.0);
+    let ctrl = SpatialBackstepping::new(variant, p, belief);
     let blocks = Blocks {
         controller: Box::new(ctrl),
         trigger,
@@ -195,6 +231,11 @@ fn main() {
         1e3 * m.iav_error[0], 1e3 * m.iav_error[1], 1e3 * m.iav_error[2],
         m.transmissions, m.transmissions_tt, 100.0 * m.bandwidth_saving, m.inter_event.mean_s, m.inter_event.min_s,
         m.internal_force_rms_after_window, t0.elapsed().as_secs_f64()
+    );
+    let c = *counts.lock().unwrap();
+    println!(
+        "events: lyapunov {} companion {} after-2s {}",
+        c[0], c[1], c[2]
     );
     if let Some(path) = args.get("csv") {
         tr.write_csv(std::fs::File::create(path).unwrap()).unwrap();

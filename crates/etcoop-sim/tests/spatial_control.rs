@@ -6,8 +6,9 @@
 //!   zero-order hold's residual, V ≈ 1e-9..1e-6 V_0, dominates a derivation made in continuous time);
 //! - with the Lyapunov trigger, `V_{k+1} − V_k ≤ −0.01·dt·((1 − ξ) min D − ε)` outside the
 //!   ε-ball (`(1 − ξ) min D ≥ 2ε`), where the rule's `V̇ ≤ −(1 − ξ)D + ε` is a strict decrease;
-//! - the wrist-servo mode (joints 1 and 5 held by local servos) tracks too, and its servos hold
-//!   their joints.
+//! - the wrist-servo mode (joints 1 and 5 held by local servos) tracks too; started with a roll
+//!   rate, its servos bring joints 1 and 5 back to their setpoints and the law's command on them is
+//!   zero (without the servos the same start lets the roll run away).
 use etcoop_model::spatial::presets::{paper_3d_ik_guess, paper_3d_system};
 use etcoop_model::spatial::se3::Pose;
 use etcoop_sim::controllers::adaptive_backstepping::Variant;
@@ -49,14 +50,27 @@ fn run(
     dt: f64,
     duration: f64,
 ) -> (RunOutput, CommStats) {
+    run_from(p, trigger, dt, duration, [0.0; 6], true)
+}
+
+/// [`run`] from the start pose with an initial object twist, with or without the wrist-servo
+/// mode's local servos.
+fn run_from(
+    p: SpatialBacksteppingParams,
+    trigger: Box<dyn TriggerRule>,
+    dt: f64,
+    duration: f64,
+    twist: [f64; 6],
+    servos: bool,
+) -> (RunOutput, CommStats) {
     let sys = system();
     let mut plant = SpatialPlant::new(
         sys.clone(),
         Disturbance::None,
         DivergenceLimits::default(),
-        start(),
+        SpatialStart { twist, ..start() },
     );
-    if p.mode == SpatialMode::WristServo {
+    if servos && p.mode == SpatialMode::WristServo {
         let servos = sys
             .arms
             .iter()
@@ -116,10 +130,7 @@ fn col(t: &Trace, n: &str) -> Vec<f64> {
 }
 
 fn exact() -> SpatialBacksteppingParams {
-    let mut p = SpatialBacksteppingParams {
-        payload_belief: 1.0,
-        ..Default::default()
-    };
+    let mut p = SpatialBacksteppingParams::default();
     p.adaptation.payload = 0.0;
     p.adaptation.links = 0.0;
     p
@@ -271,19 +282,27 @@ fn lyapunov_between_events_bound_3d() {
     assert!(checked >= 10);
 }
 
-/// Wrist-servo mode at the study's 0.05 s sampling with the Lyapunov rule: tracks within 2 mm /
-/// 2 mrad after 2 s, and the servos keep joints 1 and 5 near their start angles.
+/// Wrist-servo mode at the study's 0.05 s sampling with the Lyapunov rule, started with a roll
+/// rate ω_x = 0.2 rad/s (joints 5 of both arms turning; the servos stop them within 0.8 mrad):
+/// tracks within 2 mm / 2 mrad after 2 s,
+/// the servos bring joints 1 and 5 back to their setpoints (within 2 mrad after 2 s, where they
+/// started 0 and rolled away), and the held command on those joints is zero (the law does not
+/// drive them). The same start without the servos leaves the roll free: its joints 5 run away
+/// (≥ 0.2 rad after 2 s), so the check above fails if the servos are not active.
 #[test]
 fn wrist_servo_mode_tracks_3d() {
     let p = SpatialBacksteppingParams {
         mode: SpatialMode::WristServo,
         ..exact()
     };
-    let (out, comm) = run(
-        p,
+    let roll_rate = [0.0, 0.0, 0.0, 0.2, 0.0, 0.0];
+    let (out, comm) = run_from(
+        p.clone(),
         Box::new(Lyapunov::new(LyapunovParams::default())),
         0.05,
         6.3,
+        roll_rate,
+        true,
     );
     assert!(!out.summary.diverged, "{:?}", out.summary.divergence_reason);
     let m = etcoop_sim::metrics::compute(&out.trace, 0.05, 2.0, comm.payload_bits, 10);
@@ -293,13 +312,57 @@ fn wrist_servo_mode_tracks_3d() {
     );
     assert!(m.max_error_after_window[0] < 2e-3 && m.max_error_after_window[1] < 2e-3);
     assert!(m.max_error_after_window[2] < 2e-3);
-    let mut worst: f64 = 0.0;
+    let t = col(&out.trace, "t");
+    let servo_drift = |tr: &Trace| {
+        let mut worst: f64 = 0.0;
+        for arm in 1..=2 {
+            for j in [1, 5] {
+                let q = col(tr, &format!("q{arm}_{j}"));
+                for (k, v) in q.iter().enumerate() {
+                    if t[k] >= 2.0 {
+                        worst = worst.max((v - q[0]).abs());
+                    }
+                }
+            }
+        }
+        worst
+    };
+    let (mut moved, mut held_tau): (f64, f64) = (0.0, 0.0);
     for arm in 1..=2 {
+        let q5 = col(&out.trace, &format!("q{arm}_5"));
+        moved = moved.max(q5.iter().map(|v| (v - q5[0]).abs()).fold(0.0, f64::max));
         for j in [1, 5] {
-            let q = col(&out.trace, &format!("q{arm}_{j}"));
-            worst = worst.max(q.iter().map(|v| (v - q[0]).abs()).fold(0.0, f64::max));
+            let tau = col(&out.trace, &format!("tau{arm}_{j}"));
+            held_tau = held_tau.max(tau.iter().map(|v| v.abs()).fold(0.0, f64::max));
         }
     }
-    println!("wrist-servo: joints 1 and 5 move by at most {worst:.2e} rad");
-    assert!(worst < 1e-2, "servo joints moved by {worst} rad");
+    let worst = servo_drift(&out.trace);
+    println!(
+        "wrist-servo: joints 5 rolled up to {moved:.2e} rad; joints 1, 5 within {worst:.2e} rad of \
+         their setpoints after 2 s; held command on them ≤ {held_tau:.1e} N·m"
+    );
+    assert!(
+        moved > 4e-4,
+        "the roll rate did not excite joints 5 ({moved} rad)"
+    );
+    assert!(
+        worst < 2e-3,
+        "servo joints off their setpoints by {worst} rad"
+    );
+    assert_eq!(held_tau, 0.0, "the law's command reaches a servo joint");
+    // Without the servos the same start leaves the roll undriven.
+    let (free, _) = run_from(
+        p,
+        Box::new(Lyapunov::new(LyapunovParams::default())),
+        0.05,
+        3.0,
+        roll_rate,
+        false,
+    );
+    let free_drift = servo_drift(&free.trace);
+    println!("wrist-servo without servos: joints 1, 5 off by {free_drift:.2e} rad after 2 s");
+    assert!(
+        free_drift > 0.2,
+        "the check cannot fail: {free_drift} rad without servos"
+    );
 }

@@ -111,9 +111,6 @@ pub struct SpatialBacksteppingParams {
     pub weighting: SpatialWeighting,
     /// The regulated roll ϱ_d, rad (full mode).
     pub roll_reference: f64,
-    /// Fraction of the true payload (the object's mass and inertia) in the controller's belief:
-    /// 1 = known, 0 = unknown (the uncertain default).
-    pub payload_belief: f64,
     /// Initial estimate Λ̂(0).
     pub initial_estimate: InitialEstimate,
     /// Adaptation law.
@@ -141,7 +138,6 @@ impl Default for SpatialBacksteppingParams {
             delta: 50.0,
             weighting: SpatialWeighting::Inertia,
             roll_reference: 0.0,
-            payload_belief: 0.0,
             initial_estimate: InitialEstimate::Belief,
             adaptation: SpatialAdaptationParams::default(),
             // k_fi = 2 (not the planar 20): at dt = 0.05 s a per-sample integrator gain
@@ -193,10 +189,9 @@ pub struct SpatialBackstepping {
 }
 
 impl SpatialBackstepping {
-    /// Build from the belief of the system (the payload belief of `p` is applied here).
-    pub fn new(variant: Variant, p: SpatialBacksteppingParams, mut belief: SpatialSystem) -> Self {
-        belief.object.mass *= p.payload_belief;
-        belief.object.inertia *= p.payload_belief;
+    /// Build from the controller's belief of the system (in a scenario: the plant scaled by
+    /// `[belief]`, e.g. `object_mass = 0` for an unknown payload).
+    pub fn new(variant: Variant, p: SpatialBacksteppingParams, belief: SpatialSystem) -> Self {
         let chart = match p.mode {
             SpatialMode::Full => TaskChart::XzPitchRoll,
             SpatialMode::WristServo => TaskChart::XzPitch,
