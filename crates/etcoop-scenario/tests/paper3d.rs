@@ -101,3 +101,37 @@ fn paper_3d_takes_its_model_from_belief() {
     assert!(known.iav_error[1] < 0.5 * unknown.iav_error[1]);
     assert!(known.max_error_after_window[2] < 0.5 * unknown.max_error_after_window[2]);
 }
+
+/// The wrist servos act on both engines: started with a roll rate of 0.2 rad/s, joints 5 are
+/// back at their setpoints within 1e-6 rad after 1 s on the exact plant and on rapier (rapier
+/// once handed the held command without the servos' torques, and joint 5 rolled on to 0.4 rad
+/// in 2 s).
+#[test]
+fn paper_3d_wrist_servos_act_on_both_engines() {
+    for engine in ["exact", "rapier"] {
+        let sets: Vec<String> = [
+            "controller.mode=\"wrist-servo\"".to_string(),
+            format!("plant.engine=\"{engine}\""),
+            "object.initial_twist=[0, 0, 0, 0.2, 0, 0]".to_string(),
+            "duration=2".to_string(),
+        ]
+        .to_vec();
+        let c = etcoop_scenario::load("paper-3d", &sets).expect("loads");
+        let (out, _) = c.run().expect("runs");
+        assert!(!out.summary.diverged, "{engine}");
+        let t = out.trace.column("t").unwrap();
+        let mut worst: f64 = 0.0;
+        for arm in 1..=2 {
+            for j in [1, 5] {
+                let q = out.trace.column(&format!("q{arm}_{j}")).unwrap();
+                for (k, v) in q.iter().enumerate() {
+                    if t[k] >= 1.0 {
+                        worst = worst.max((v - q[0]).abs());
+                    }
+                }
+            }
+        }
+        println!("{engine}: joints 1, 5 within {worst:.2e} rad of their setpoints after 1 s");
+        assert!(worst < 1e-6, "{engine}: servo joints off by {worst} rad");
+    }
+}

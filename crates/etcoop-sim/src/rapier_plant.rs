@@ -31,6 +31,8 @@ pub struct RapierSpatialPlant {
     pub options: RapierOptions,
     engine: Option<RapierPlant>,
     stepped: bool,
+    /// Held command plus the local servos' torques (scratch, Σn).
+    tau_servo: Vec<f64>,
 }
 
 impl Clone for RapierSpatialPlant {
@@ -42,6 +44,7 @@ impl Clone for RapierSpatialPlant {
             options: self.options.clone(),
             engine: None,
             stepped: false,
+            tau_servo: self.tau_servo.clone(),
         }
     }
 }
@@ -68,11 +71,13 @@ fn sim_error(e: RapierError) -> SimError {
 impl RapierSpatialPlant {
     /// The engine for `exact`'s system, start and limits; `options` must be validated.
     pub fn new(exact: SpatialPlant, options: RapierOptions) -> Self {
+        let nj = exact.nj();
         RapierSpatialPlant {
             exact,
             options,
             engine: None,
             stepped: false,
+            tau_servo: vec![0.0; nj],
         }
     }
 
@@ -139,9 +144,33 @@ impl RapierSpatialPlant {
         let before = engine.steps();
         let exact = &self.exact;
         let dofs = exact.dofs();
-        engine
-            .advance_to(t1, tau, |t, out| exact.disturbance.eval(t, dofs, out))
-            .map_err(sim_error)?;
+        if exact.servos().iter().any(Option::is_some) {
+            // Local servos act on the engine's state at every rapier step (the exact plant
+            // applies them in every RK4 stage): the same steps as `advance_to`, one at a time.
+            let span = t1 - t0;
+            let n = ((span / self.options.dt) - 1e-9).ceil().max(1.0) as usize;
+            let h = span / n as f64;
+            for k in 0..n {
+                exact.servo_torques(engine.q(), engine.qd(), &mut self.tau_servo);
+                for (s, t) in self.tau_servo.iter_mut().zip(tau) {
+                    *s += t;
+                }
+                let tk = if k + 1 == n {
+                    t1
+                } else {
+                    t0 + (k + 1) as f64 * h
+                };
+                engine
+                    .advance_to(tk, &self.tau_servo, |t, out| {
+                        exact.disturbance.eval(t, dofs, out)
+                    })
+                    .map_err(sim_error)?;
+            }
+        } else {
+            engine
+                .advance_to(t1, tau, |t, out| exact.disturbance.eval(t, dofs, out))
+                .map_err(sim_error)?;
+        }
         rk.steps += engine.steps() - before;
         self.stepped = true;
         mirror(engine, y);

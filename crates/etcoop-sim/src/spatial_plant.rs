@@ -121,6 +121,17 @@ impl SpatialPlant {
         &self.servos
     }
 
+    /// The local servos' torques `−k_p(q − q_s) − k_d q̇` at `(q, q̇)` into `out` (Σn; 0 where
+    /// a joint has no servo); `q_s` is the start configuration.
+    pub fn servo_torques(&self, q: &[f64], qd: &[f64], out: &mut [f64]) {
+        for (j, o) in out.iter_mut().enumerate() {
+            *o = match &self.servos[j] {
+                Some(s) => -(s.kp * (q[j] - self.servo_setpoint[j]) + s.kd * qd[j]),
+                None => 0.0,
+            };
+        }
+    }
+
     /// Total joints `Σn`.
     pub fn nj(&self) -> usize {
         self.tau_d.len()
