@@ -135,6 +135,64 @@ pub(crate) fn arm_block<const N: usize>(blk: ArmBlock) -> Result<(), (usize, f64
     Ok(())
 }
 
+/// `A_ij += W_iᵀ M_o⁻¹ W_j` and `b_i += W_iᵀ M_o⁻¹ G_o` for two arms on the stack 6 × 6 system
+/// (`wt[i][r][c]` = element (r, c) of W_iᵀ): the generic tail's operations in its order. Shared
+/// by [`tail_two_arms`] and the one-pass kernel (`closed_chain_planar3.rs`).
+#[inline(always)]
+pub(crate) fn couple_two_arms(
+    wt: &[[[f64; 3]; 3]],
+    inv_mo: [f64; 3],
+    go: [f64; 3],
+    a: &mut [[f64; 6]; 6],
+    b: &mut [f64; 6],
+) {
+    for i in 0..2 {
+        let wi = wt[i];
+        for r in 0..3 {
+            let mut s = 0.0;
+            for c in 0..3 {
+                s += wi[r][c] * go[c] * inv_mo[c];
+            }
+            b[3 * i + r] += s;
+        }
+        for j in 0..2 {
+            let wj = wt[j];
+            for c in 0..3 {
+                for r in 0..3 {
+                    let s = wi[r][0] * wj[c][0] * inv_mo[0]
+                        + wi[r][1] * wj[c][1] * inv_mo[1]
+                        + wi[r][2] * wj[c][2] * inv_mo[2];
+                    a[3 * i + r][3 * j + c] += s;
+                }
+            }
+        }
+    }
+}
+
+/// `ẍ_o = M_o⁻¹(W F − G_o)` for two arms from the solved wrenches `f` (6): the generic tail's
+/// operations in its order.
+#[inline(always)]
+pub(crate) fn object_acceleration(
+    wt: &[[[f64; 3]; 3]],
+    f: &[f64; 6],
+    mo: [f64; 3],
+    go: [f64; 3],
+) -> [f64; 3] {
+    let mut wf = [0.0; 3];
+    for i in 0..2 {
+        let wi = wt[i];
+        for l in 0..3 {
+            for r in 0..3 {
+                wf[l] += wi[r][l] * f[3 * i + r];
+            }
+        }
+    }
+    for l in 0..3 {
+        wf[l] = (wf[l] - go[l]) / mo[l];
+    }
+    wf
+}
+
 /// The coupled part for two arms (`k = 2`, a 6 × 6 system): `A_ij += W_iᵀ M_o⁻¹ W_j`,
 /// `b_i += W_iᵀ M_o⁻¹ G_o`, Cholesky solve for `F`, then `ẍ_o = M_o⁻¹(W F − G_o)`. The generic
 /// tail's arithmetic in the same order on a stack 6 × 6 array. Returns the failing pivot.
@@ -157,27 +215,7 @@ pub(crate) fn tail_two_arms(
     }
     let mut b = [0.0; NK];
     b.copy_from_slice(&wrench[..NK]);
-    for i in 0..2 {
-        let wi = wt[i];
-        for r in 0..3 {
-            let mut s = 0.0;
-            for c in 0..3 {
-                s += wi[r][c] * go[c] * inv_mo[c];
-            }
-            b[3 * i + r] += s;
-        }
-        for j in 0..2 {
-            let wj = wt[j];
-            for c in 0..3 {
-                for r in 0..3 {
-                    let s = wi[r][0] * wj[c][0] * inv_mo[0]
-                        + wi[r][1] * wj[c][1] * inv_mo[1]
-                        + wi[r][2] * wj[c][2] * inv_mo[2];
-                    a[3 * i + r][3 * j + c] += s;
-                }
-            }
-        }
-    }
+    couple_two_arms(wt, inv_mo, go, &mut a, &mut b);
     chol(&mut a)?;
     solve(&a, &mut b);
     wrench[..NK].copy_from_slice(&b);
@@ -190,17 +228,6 @@ pub(crate) fn tail_two_arms(
             a_store[r + NK * c] = a[r][c];
         }
     }
-    let mut wf = [0.0; 3];
-    for i in 0..2 {
-        let wi = wt[i];
-        for l in 0..3 {
-            for r in 0..3 {
-                wf[l] += wi[r][l] * b[3 * i + r];
-            }
-        }
-    }
-    for l in 0..3 {
-        xodd[l] = (wf[l] - go[l]) / mo[l];
-    }
+    *xodd = object_acceleration(wt, &b, mo, go);
     Ok(())
 }

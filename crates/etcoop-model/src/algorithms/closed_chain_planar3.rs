@@ -510,27 +510,7 @@ pub(crate) fn closed_chain_planar3<const FULL: bool>(
             b[3 * i + r] = ar.rhs[r].lane(i);
         }
     }
-    for i in 0..2 {
-        let wi = wt[i];
-        for r in 0..3 {
-            let mut s = 0.0;
-            for c in 0..3 {
-                s += wi[r][c] * go[c] * inv_mo[c];
-            }
-            b[3 * i + r] += s;
-        }
-        for j in 0..2 {
-            let wj = wt[j];
-            for c in 0..3 {
-                for r in 0..3 {
-                    let s = wi[r][0] * wj[c][0] * inv_mo[0]
-                        + wi[r][1] * wj[c][1] * inv_mo[1]
-                        + wi[r][2] * wj[c][2] * inv_mo[2];
-                    a[3 * i + r][3 * j + c] += s;
-                }
-            }
-        }
-    }
+    super::closed_chain_fixed::couple_two_arms(&wt, inv_mo, go, &mut a, &mut b);
     super::closed_chain_fixed::chol(&mut a).map_err(|_| ())?;
     super::closed_chain_fixed::solve(&a, &mut b);
     ws.wrench[..6].copy_from_slice(&b);
@@ -543,18 +523,7 @@ pub(crate) fn closed_chain_planar3<const FULL: bool>(
             }
         }
     }
-    let mut wf = [0.0; 3];
-    for i in 0..2 {
-        let wi = wt[i];
-        for l in 0..3 {
-            for r in 0..3 {
-                wf[l] += wi[r][l] * b[3 * i + r];
-            }
-        }
-    }
-    for l in 0..3 {
-        ws.xodd[l] = (wf[l] - go[l]) / mo[l];
-    }
+    ws.xodd = super::closed_chain_fixed::object_acceleration(&wt, &b, mo, go);
     // q̈_i = y_i − X_i F_i.
     for i in 0..2 {
         for j in 0..3 {
