@@ -6,11 +6,12 @@
 //! outputs are byte-identical for identical inputs.
 //!
 //! Two studies: [`paper::PaperStudy`] (`etcoop compare paper`, the paper's planar three-case
-//! comparison with its sweeps, docs/compare.md) and `Paper3dStudy` (`etcoop compare
+//! comparison with its sweeps, docs/compare.md) and [`paper3d::Paper3dStudy`] (`etcoop compare
 //! paper-3d`, the 3-D validation on the exact plant and on rapier).
 pub mod claim;
 pub mod figure;
 pub mod paper;
+pub mod paper3d;
 pub mod run;
 pub mod scene;
 pub mod table;

@@ -164,8 +164,8 @@ fn a_run_that_does_not_load_is_an_input_error_before_anything_runs() {
 #[test]
 fn the_paper_studies_define_unique_runs() {
     use etcoop_study::paper::PaperStudy;
-    {
-        let runs = PaperStudy.runs();
+    use etcoop_study::paper3d::Paper3dStudy;
+    for runs in [PaperStudy.runs(), Paper3dStudy.runs()] {
         let mut names: Vec<&str> = runs.iter().map(|r| r.name.as_str()).collect();
         let n = names.len();
         names.sort();

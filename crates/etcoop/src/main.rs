@@ -105,10 +105,13 @@ enum Cmd {
         #[arg(long)]
         no_plot: bool,
     },
-    /// The paper's three-case controller comparison: writes DIR/comparison.md, comparison.json,
-    /// timing.json, figures (PNG) and `runs/<name>/{trace.csv, summary.json}` (docs/compare.md).
+    /// A study: the paper's three-case controller comparison (base `paper`), or its 3-D
+    /// validation on the exact plant and rapier (base `paper-3d`, any spatial scenario): writes
+    /// DIR/comparison.md, comparison.json, timing.json, figures (PNG, SVG) and
+    /// `runs/<name>/{trace.csv, summary.json}` (docs/compare.md).
     Compare {
-        /// Base scenario: built-in name (`paper`) or TOML file.
+        /// Base scenario: built-in name (`paper`, `paper-3d`) or TOML file; a spatial one runs
+        /// the 3-D study.
         #[arg(default_value = "paper")]
         base: String,
         /// Output directory (created if missing).

@@ -1,5 +1,7 @@
 //! `etcoop compare BASE`: run a study of crate `etcoop-study` (docs/compare.md) and write its
-//! files: the paper's planar comparison ([`etcoop_study::paper::PaperStudy`]).
+//! files. The study follows the base scenario: a spatial one (`paper-3d`, a 3-D file) runs the
+//! 3-D validation ([`etcoop_study::paper3d::Paper3dStudy`]), any other the paper's planar
+//! comparison ([`etcoop_study::paper::PaperStudy`]).
 //!
 //! This file only writes: the runs' `trace.csv` / `summary.json`, `comparison.json`,
 //! `comparison.md`, the figures (drawn into a staging directory, then renamed into place) and
@@ -7,6 +9,7 @@
 use crate::{note, out};
 use anyhow::Result;
 use etcoop_study::paper::PaperStudy;
+use etcoop_study::paper3d::Paper3dStudy;
 use etcoop_study::Study;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::Path;
@@ -70,7 +73,14 @@ fn output_error(p: &Path, e: std::io::Error) -> anyhow::Error {
 
 /// `etcoop compare`.
 pub fn command(base: &str, out: &Path, sets: &[String]) -> Result<std::process::ExitCode> {
-    drive(&PaperStudy, base, out, sets)
+    // A base that does not load goes to the planar study, whose validation reports the error
+    // (exit 2) as before.
+    let spatial = etcoop_scenario::load(base, sets).is_ok_and(|c| c.spatial.is_some());
+    if spatial {
+        drive(&Paper3dStudy, base, out, sets)
+    } else {
+        drive(&PaperStudy, base, out, sets)
+    }
 }
 
 /// Validate, run and write one study.
