@@ -132,7 +132,7 @@ pub struct Spatial {
     pub engine: String,
     /// Controller sampling period, s.
     pub sample_time_s: f64,
-    /// Max |e| of (p_x [m], p_z [m], pitch φ [rad], roll ϱ [rad]) after the window.
+    /// Max |e| of p_x, p_z (m), pitch φ and roll ϱ (rad) after the window.
     pub max_error_after_window: [f64; 4],
     /// IAV of the same over the whole run (m·s, rad·s).
     pub iav_error: [f64; 4],
