@@ -94,7 +94,7 @@ const DEFS: [Def; 8] = [
     Def {
         name: "payload-known",
         label: "payload known, exact",
-        sets: &["controller.payload_belief=1"],
+        sets: &["belief.object_mass=1", "belief.object_inertia=1"],
         engine: "exact",
     },
     Def {
