@@ -25,6 +25,20 @@ pub mod spatial_task_space;
 use crate::error::SimError;
 use nalgebra::DMatrix;
 
+/// The reference a tracking law needs, or the configuration error naming the law (`law` is
+/// called only then: no allocation on the sampling path).
+pub fn required_reference(
+    r: Option<&Reference>,
+    law: impl FnOnce() -> String,
+) -> Result<&Reference, SimError> {
+    r.ok_or_else(|| {
+        SimError::Config(format!(
+            "controller `{}` needs a reference trajectory",
+            law()
+        ))
+    })
+}
+
 /// Quantities an event-triggering rule may need from the controller (theory §8), refreshed at
 /// every update. Controllers that do not compute a quantity leave it at its default.
 #[derive(Clone, Debug, Default)]

@@ -98,9 +98,7 @@ impl ObjectSpace {
         m: &Measurement,
         r: Option<&Reference>,
     ) -> Result<Reference, SimError> {
-        let r = *r.ok_or_else(|| {
-            SimError::Config(format!("controller `{law}` needs a reference trajectory"))
-        })?;
+        let r = *super::required_reference(r, || law.to_string())?;
         self.update(m.q, m.qd, m.xo, m.xod)?;
         Ok(r)
     }

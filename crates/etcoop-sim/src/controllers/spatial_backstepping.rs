@@ -313,12 +313,7 @@ impl Controller for SpatialBackstepping {
         dt: f64,
         tau: &mut [f64],
     ) -> Result<(), SimError> {
-        let r = r.ok_or_else(|| {
-            SimError::Config(format!(
-                "controller `{}` needs a reference trajectory",
-                self.name()
-            ))
-        })?;
+        let r = super::required_reference(r, || self.name())?;
         self.ts.update(m)?;
         let md = self.ts.dim();
         let nj = tau.len();
