@@ -67,7 +67,7 @@ impl Trace {
         writeln!(w, "{}", self.names.join(","))?;
         let n = self.ncols();
         let mut line: Vec<u8> = Vec::with_capacity(n * 24);
-        let mut buf = ryu::Buffer::new();
+        let mut buf = zmij::Buffer::new();
         for r in 0..self.nrows() {
             line.clear();
             for (c, v) in self.row(r).iter().enumerate() {
@@ -85,14 +85,16 @@ impl Trace {
 
 /// Append `v` to `out` exactly as `format!("{v}")` writes it (Rust's `Display`: the shortest
 /// digits that round-trip, the closest of those, positional notation, no trailing `.0`), using
-/// Ryū for the digits. Both algorithms return the shortest round-tripping digits closest to
-/// `v` and include the rounding interval's ends for even mantissas; they differ only on an
-/// exact tie between two shortest candidates (Ryū rounds half to even, Rust half up), which
-/// needs 16–17 digits and a value `v = (D + ½)·10^k` exactly: that case is detected with exact
+/// zmij (Schubfach) for the digits. Both algorithms return the shortest round-tripping digits
+/// closest to `v` and include the rounding interval's ends for even mantissas; they can differ
+/// only on an exact tie between two shortest candidates (Rust rounds half up), which needs
+/// 16–17 digits and a value `v = (D + ½)·10^k` exactly: that case is detected with exact
 /// integer arithmetic and, like non-finite and subnormal values, or any case whose check
-/// would overflow, written by `Display` itself. Checked against `Display` on 10⁶ values
-/// (`tests/trace_format.rs`) and by every built-in's golden digest.
-pub fn push_f64(out: &mut Vec<u8>, v: f64, buf: &mut ryu::Buffer) {
+/// would overflow, written by `Display` itself. Positional outputs (most of a trace) are
+/// copied as zmij writes them (`push_positional`); exponent forms are laid out here.
+/// Checked against `Display` on 10⁶ values (`tests/trace_format.rs`; 2·10⁷ once, by hand) and
+/// by every built-in's golden digest.
+pub fn push_f64(out: &mut Vec<u8>, v: f64, buf: &mut zmij::Buffer) {
     if !push_f64_fast(out, v, buf) {
         let _ = write!(out, "{v}");
     }
@@ -109,7 +111,58 @@ const POW5: [u128; 56] = {
     t
 };
 
-fn push_f64_fast(out: &mut Vec<u8>, v: f64, buf: &mut ryu::Buffer) -> bool {
+/// zmij's positional forms (no exponent: `12.345`, `0.00123`, `1200.0`) are already `Display`'s
+/// bytes, but for the `.0` that `Display` leaves off integers. They are copied as they are
+/// unless an exact tie is possible (16 or more significant digits and the power-of-two test
+/// below passing), or the digits have a shape this does not expect: then `None`, and
+/// [`push_f64_fast`]'s general path decides.
+#[inline]
+fn push_positional(out: &mut Vec<u8>, s: &[u8], bits: u64, bexp: i32) -> Option<bool> {
+    let neg = s[0] == b'-';
+    let mut body = if neg { &s[1..] } else { s };
+    // One pass: no exponent, and where the point is.
+    let mut dot = None;
+    for (i, c) in body.iter().enumerate() {
+        match *c {
+            b'e' => return None,
+            b'.' => dot = Some(i),
+            _ => {}
+        }
+    }
+    if body.len() >= 2 && dot == Some(body.len() - 2) && body[body.len() - 1] == b'0' {
+        body = &body[..body.len() - 2];
+        dot = None;
+    }
+    if dot.is_some() && body[body.len() - 1] == b'0' {
+        return None;
+    }
+    // Significant digits and the decimal point (value = 0.d₁…d_len × 10^point), as below.
+    let (len, point) = match dot {
+        Some(1) if body[0] == b'0' => {
+            let z = body[2..].iter().take_while(|c| **c == b'0').count();
+            (body.len() - 2 - z, -(z as i32))
+        }
+        Some(d) => (body.len() - 1, d as i32),
+        None => {
+            let tz = body.iter().rev().take_while(|c| **c == b'0').count();
+            (body.len() - tz, body.len() as i32)
+        }
+    };
+    if len == 0 {
+        return None;
+    }
+    if len >= 16 {
+        let m = (bits & ((1u64 << 52) - 1)) | (1u64 << 52);
+        let p2 = bexp - 1075 + 1 + m.trailing_zeros() as i32;
+        if p2 == point - len as i32 {
+            return None;
+        }
+    }
+    out.extend_from_slice(&s[..body.len() + neg as usize]);
+    Some(true)
+}
+
+fn push_f64_fast(out: &mut Vec<u8>, v: f64, buf: &mut zmij::Buffer) -> bool {
     let bits = v.to_bits();
     let bexp = ((bits >> 52) & 0x7ff) as i32;
     if v == 0.0 {
@@ -120,6 +173,9 @@ fn push_f64_fast(out: &mut Vec<u8>, v: f64, buf: &mut ryu::Buffer) -> bool {
         return false;
     }
     let s = buf.format_finite(v).as_bytes();
+    if let Some(done) = push_positional(out, s, bits, bexp) {
+        return done;
+    }
     let s = if s[0] == b'-' { &s[1..] } else { s };
     // Digits of the mantissa, the count before the point, and the decimal exponent.
     let mut digits = [0u8; 24];

@@ -1,9 +1,9 @@
 //! `trace::push_f64` writes exactly the bytes of `format!("{v}")`: random bit patterns, values
-//! of every magnitude, crafted exact ties (where Ryū and `Display` round differently), integers,
+//! of every magnitude, crafted exact ties (where a half-even digit generator and `Display` would round differently), integers,
 //! powers of two and ten, and the special values.
 use etcoop_sim::trace::push_f64;
 
-fn check(v: f64, buf: &mut ryu::Buffer, s: &mut Vec<u8>) -> bool {
+fn check(v: f64, buf: &mut zmij::Buffer, s: &mut Vec<u8>) -> bool {
     s.clear();
     push_f64(s, v, buf);
     let r = format!("{v}");
@@ -20,7 +20,7 @@ fn check(v: f64, buf: &mut ryu::Buffer, s: &mut Vec<u8>) -> bool {
 // The tie values are written exactly (x.25, x.125): they are the point of the test.
 #[allow(clippy::excessive_precision)]
 fn push_f64_is_display() {
-    let mut buf = ryu::Buffer::new();
+    let mut buf = zmij::Buffer::new();
     let mut s = Vec::new();
     let mut x: u64 = 0x9E3779B97F4A7C15;
     let mut next = || {
@@ -43,7 +43,7 @@ fn push_f64_is_display() {
         n += check(m * 2f64.powi(p), &mut buf, &mut s) as u64;
         n += check((next() % 1_000_000) as f64 * 0.01, &mut buf, &mut s) as u64;
     }
-    // Ties found by the first comparison (Ryū half-even vs Display half-up).
+    // Ties found by the first comparison (half-even vs Display's half-up; found when the digits came from Ryū).
     for v in [
         1658206780088562.25,
         -1052730259603333.25,
