@@ -562,7 +562,9 @@ pub fn serve_plant(
     })))
 }
 
-/// Send End (repeated every [`RTO`]) until the controller's Bye, answer ByeAck; the report.
+/// Send End (repeated every [`RTO`]) until the controller's Bye, answer ByeAck; the report. In
+/// real time a torque frame that arrives meanwhile (the answer to the last samples, late) is a
+/// deadline miss, as during the run.
 fn finish_session(n: &mut PlantNet, outcome: &Outcome, samples: u64) -> Option<Value> {
     let status = match outcome {
         Outcome::Finished => EndStatus::Finished,
@@ -591,6 +593,11 @@ fn finish_session(n: &mut PlantNet, outcome: &Outcome, samples: u64) -> Option<V
                         break;
                     }
                     Message::Abort(_) => break,
+                    // An answer that comes after the last sample: its deadline has passed.
+                    Message::Torque(_) if n.mode == Mode::RealTime => {
+                        n.deadline_misses += 1;
+                        n.ep.ignore();
+                    }
                     _ => n.ep.ignore(),
                 },
                 None => {
