@@ -32,12 +32,20 @@
 //! | `plots/inter_event_s` | `Scalars`: time since the previous transmission, s | at every transmission but the first |
 //! | `plots/error/{px,pz,phi}` | `Scalars`: `e = x_d − x_o` in mm, mm, mrad | every row (runs with a reference) |
 //!
-//! One chunk per entity (all its rows), after a `SetStoreInfo` message. Row and chunk ids are
-//! rerun TUIDs built from a fixed epoch ([`ID_EPOCH_NANOS`]) and a counter instead of the wall
-//! clock, and the recording id is derived from the application id, so two writes of the same
-//! run hold the same recording (same ids, times and values; test `replay.rs`). They are not
-//! byte-identical, nor always of the same size: arrow's IPC writer serialises each chunk's
-//! schema metadata, a `HashMap`, in a random order, which LZ4 then compresses differently.
+//! One chunk per entity (all its rows), after a `SetStoreInfo` message.
+//!
+//! ## Reproducible bytes
+//! The same run gives the same file, byte for byte, in one process or in two (tests
+//! `replay.rs`, and `encode`'s unit test). Nothing in it comes from the clock, a random source
+//! or the process: row and chunk ids are rerun TUIDs built from a fixed epoch
+//! ([`ID_EPOCH_NANOS`]) and a counter, the recording id is derived from the application id,
+//! the store info carries no time (only the application, recording id, source
+//! `etcoop-replay` and rerun's version), and the chunks are built and encoded in order on one
+//! thread. rerun's chunk encoding is deterministic (columns sorted; arrow writes schema
+//! metadata sorted by key; LZ4 is a pure function). Its footer was not: the RRD manifest's
+//! recording schema comes out of a `std` `HashMap` in random order, so `write_rrd` builds that
+//! footer itself, with rerun's own manifest builder, and sorts the schema's fields (`encode`).
+//! The file is otherwise what rerun's `Encoder` writes, byte for byte up to the footer.
 #![warn(missing_docs)]
 
 use etcoop_model::spatial::scene::arm_skeleton;
@@ -190,8 +198,8 @@ impl Recorder {
             .map(|b| b.with_archetype(row_id, timepoint, arch));
     }
 
-    /// The messages of the recording: its store info, then one chunk per builder.
-    fn finish(self) -> Result<Vec<LogMsg>, ReplayError> {
+    /// The recording's store id and messages: its store info, then one chunk per builder.
+    fn finish(self) -> Result<(StoreId, Vec<LogMsg>), ReplayError> {
         let store_id = self.store_id;
         let info = StoreInfo::new(
             store_id.clone(),
@@ -209,18 +217,68 @@ impl Recorder {
                 chunk.to_arrow_msg().map_err(rec_err)?,
             ));
         }
-        Ok(msgs)
+        Ok((store_id, msgs))
     }
 }
 
-/// Encode `msgs` with rerun's `.rrd` encoder (this rerun version, its default options:
-/// protobuf, LZ4-compressed, with the footer).
-fn encode(msgs: &[LogMsg]) -> Result<Vec<u8>, ReplayError> {
-    let mut enc = re_log_encoding::Encoder::local().map_err(rec_err)?;
+/// Encode `msgs` (one recording, `store_id`) as rerun's `.rrd` encoder does with its default
+/// options (protobuf, LZ4-compressed chunks, the RRD footer), but with a reproducible footer.
+///
+/// `Encoder::finish` builds the footer's RRD manifest with `RrdManifestBuilder`, whose recording
+/// schema (`sorbet_schema`, one field per column) comes out of a `std` `HashMap`
+/// (`re_sorbet::SchemaBuilder::build`) in an order that changes with every map's random hash
+/// keys: two writes of the same messages, even in one process, differed in that order and
+/// nothing else. So the messages go through the encoder's own transport path
+/// (`append_transport_without_footer`, which reports each message's byte span and
+/// uncompressed size, exactly what `Encoder::append` feeds its manifest), the manifest is built
+/// by the same `RrdManifestBuilder` from the same chunk batches, its schema's fields are sorted
+/// (the order rerun's own `compute_sorbet_schema_sha256` hashes them in, so the hash is
+/// unchanged), and `finish_with_custom_footer` writes it out as `finish` would.
+fn encode(store_id: &StoreId, msgs: &[LogMsg]) -> Result<Vec<u8>, ReplayError> {
+    use re_log_encoding::{
+        CrateVersion, Encoder, EncodingOptions, RrdFooter, RrdManifestBuilder, ToTransport as _,
+    };
+    let options = EncodingOptions::PROTOBUF_COMPRESSED;
+    let mut enc = Encoder::new_eager(CrateVersion::LOCAL, options, Vec::new()).map_err(rec_err)?;
+    // Like the encoder's own footer state: a manifest only once the recording has a chunk.
+    let mut manifest: Option<RrdManifestBuilder> = None;
     for m in msgs {
-        enc.append(m).map_err(rec_err)?;
+        let transport = m.to_transport(options.compression).map_err(rec_err)?;
+        // SAFETY (a contract, not memory safety): the message was encoded with the encoder's
+        // own compression, so the stream stays readable. This disables the encoder's footer;
+        // ours is written below.
+        #[allow(unsafe_code)]
+        let (span, uncompressed) =
+            unsafe { enc.append_transport_without_footer(&transport) }.map_err(rec_err)?;
+        if let LogMsg::ArrowMsg(id, arrow) = m {
+            if id != store_id {
+                return Err(ReplayError::Recording(format!(
+                    "chunk of store {id:?} in the recording of {store_id:?}"
+                )));
+            }
+            // What `Encoder::append` does: the chunk batch as the decoder will see it.
+            let batch = re_sorbet::ChunkBatch::try_from(&arrow.batch).map_err(rec_err)?;
+            manifest
+                .get_or_insert_with(RrdManifestBuilder::default)
+                .append(&batch, span, uncompressed)
+                .map_err(rec_err)?;
+        }
     }
-    enc.finish().map_err(rec_err)?;
+    let mut footer = RrdFooter::default();
+    if let Some(manifest) = manifest {
+        let mut raw = manifest.build(store_id.clone()).map_err(rec_err)?;
+        let mut fields = raw.sorbet_schema.fields().to_vec();
+        fields.sort();
+        raw.sorbet_schema = re_chunk::external::arrow::datatypes::Schema::new_with_metadata(
+            fields,
+            raw.sorbet_schema.metadata().clone(),
+        );
+        footer.manifests.insert(store_id.clone(), raw);
+    }
+    // SAFETY (a contract): the footer indexes exactly the chunks appended above, at the byte
+    // spans the encoder reported; the encoder's own footer is off (see above).
+    #[allow(unsafe_code)]
+    unsafe { enc.finish_with_custom_footer(&footer) }.map_err(rec_err)?;
     enc.into_inner().map_err(rec_err)
 }
 
@@ -239,8 +297,8 @@ pub fn write_rrd(
     system: &SpatialSystem,
     trace: &Trace,
 ) -> Result<ReplayStats, ReplayError> {
-    let (msgs, mut stats) = record(application, system, trace)?;
-    let bytes = encode(&msgs)?;
+    let (store_id, msgs, mut stats) = record(application, system, trace)?;
+    let bytes = encode(&store_id, &msgs)?;
     stats.bytes = bytes.len();
     std::fs::write(path, &bytes).map_err(|e| ReplayError::Write {
         path: path.display().to_string(),
@@ -249,12 +307,12 @@ pub fn write_rrd(
     Ok(stats)
 }
 
-/// The recording of a run as rerun log messages (what [`write_rrd`] encodes).
+/// The recording of a run as rerun log messages (what [`write_rrd`] encodes), with its store id.
 fn record(
     application: &str,
     system: &SpatialSystem,
     trace: &Trace,
-) -> Result<(Vec<LogMsg>, ReplayStats), ReplayError> {
+) -> Result<(StoreId, Vec<LogMsg>, ReplayStats), ReplayError> {
     let ct = col(trace, "t")?;
     let cp = [col(trace, "px")?, col(trace, "py")?, col(trace, "pz")?];
     let cq = [
@@ -435,7 +493,8 @@ fn record(
             &Scalars::single(stats.events as f64),
         );
     }
-    Ok((rec.finish()?, stats))
+    let (store_id, msgs) = rec.finish()?;
+    Ok((store_id, msgs, stats))
 }
 
 /// One row of an entity, as read back: its time on [`TIMELINE`] (`None`: static) and the
@@ -600,4 +659,71 @@ pub fn read_rrd(path: &Path) -> Result<RrdContents, ReplayError> {
         out.time_range = Some((lo, hi));
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use re_log_encoding::{Decodable as _, MessageHeader, RawRrdManifest, StreamFooter};
+
+    /// rerun's own encoder, its default options and footer (what `write_rrd` used to call).
+    fn encode_rerun(msgs: &[LogMsg]) -> Vec<u8> {
+        let mut enc = re_log_encoding::Encoder::local().unwrap();
+        for m in msgs {
+            enc.append(m).unwrap();
+        }
+        enc.finish().unwrap();
+        enc.into_inner().unwrap()
+    }
+
+    /// Where the footer (its `End` message header) starts.
+    fn footer_start(bytes: &[u8]) -> usize {
+        let footer = StreamFooter::from_rrd_bytes(bytes).unwrap();
+        assert_eq!(footer.entries.len(), 1);
+        footer.entries[0]
+            .rrd_footer_byte_span_from_start_excluding_header
+            .start as usize
+            - MessageHeader::ENCODED_SIZE_BYTES
+    }
+
+    /// `encode` writes what rerun's encoder writes, byte for byte up to the footer, and a footer
+    /// holding the same manifest (same store, schema hash and chunk index) whose recording
+    /// schema lists the same fields, sorted; and it does so every time.
+    #[test]
+    fn encode_is_rerun_encoder_with_a_sorted_footer_schema() {
+        let c = etcoop_scenario::load("paper-3d", &["duration=0.2".to_string()]).unwrap();
+        let (out, _) = c.run().unwrap();
+        let sys = &c.spatial.as_ref().unwrap().model;
+        let (id, msgs, _) = record("etcoop-paper-3d", sys, &out.trace).unwrap();
+        let ours = encode(&id, &msgs).unwrap();
+        let theirs = encode_rerun(&msgs);
+        let start = footer_start(&ours);
+        assert_eq!(start, footer_start(&theirs), "chunks of different sizes");
+        assert!(ours[..start] == theirs[..start], "chunk bytes differ");
+
+        let mine = RawRrdManifest::from_rrd_bytes(&ours).unwrap();
+        let rerun = RawRrdManifest::from_rrd_bytes(&theirs).unwrap();
+        let ([mine], [rerun]) = (&mine[..], &rerun[..]) else {
+            panic!("{} and {} manifests", mine.len(), rerun.len());
+        };
+        assert_eq!(mine.store_id, id);
+        assert_eq!(mine.store_id, rerun.store_id);
+        assert_eq!(mine.sorbet_schema_sha256, rerun.sorbet_schema_sha256);
+        assert_eq!(mine.data, rerun.data);
+        let names = |m: &RawRrdManifest| -> Vec<String> {
+            m.sorbet_schema
+                .fields()
+                .iter()
+                .map(|f| f.name().clone())
+                .collect()
+        };
+        let mut sorted = rerun.sorbet_schema.fields().to_vec();
+        sorted.sort();
+        assert_eq!(mine.sorbet_schema.fields().to_vec(), sorted);
+        assert!(names(mine).windows(2).all(|w| w[0] <= w[1]));
+        assert!(names(mine).len() > 10, "{:?}", names(mine));
+
+        // The same messages, encoded again in this process: the same bytes.
+        assert!(encode(&id, &msgs).unwrap() == ours);
+    }
 }

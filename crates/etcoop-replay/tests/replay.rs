@@ -5,7 +5,8 @@
 //! object's centre and both arms' joint points row by row, the static desired path, the
 //! triggering instants (`events`, `world/events`, `plots/inter_event_s`) at exactly the rows
 //! with a transmission, the transmission count and the error scalars; two writes of the same
-//! run read back equal; bad inputs (and a truncated file) are typed errors.
+//! run are the same bytes, in one process and in two runs of the `etcoop-replay` binary; bad
+//! inputs (and a truncated file) are typed errors.
 use etcoop_model::spatial::scene::arm_skeleton;
 use etcoop_replay::{read_rrd, write_rrd, ReplayError, RrdContents, TIMELINE};
 
@@ -180,16 +181,58 @@ fn rrd_round_trip_holds_arms_object_path_and_events() {
         assert!((row.scalars[0] - 1e3 * epx[k]).abs() < 1e-9);
     }
 
-    // Same run, same recording: the same ids, entities, times and values. (Not the same bytes,
-    // nor always the same size: arrow writes each chunk's schema metadata, a HashMap, in a
-    // random order, and LZ4 compresses the orders differently.)
+    // Same run, same bytes (the footer's schema is written in a fixed order: `encode` in
+    // src/lib.rs), hence the same recording.
     let again = dir.join("again.rrd");
     let s2 = write_rrd(&again, "etcoop-paper-3d", sys, &out.trace).expect("write again");
-    assert_eq!(
-        (s2.frames, s2.events, s2.event_rows),
-        (stats.frames, stats.events, stats.event_rows)
+    assert_eq!(s2, stats);
+    assert!(
+        std::fs::read(&again).unwrap() == std::fs::read(&path).unwrap(),
+        "two writes of the same run differ"
     );
     assert_eq!(read_rrd(&again).expect("read again"), r);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// Same scenario and overrides, same bytes: two separate processes (the `etcoop-replay`
+/// binary, run twice) write identical files, and they are the bytes the library writes here.
+#[test]
+fn rrd_bytes_are_identical_across_processes() {
+    let dir = tmp("det");
+    let bin = env!("CARGO_BIN_EXE_etcoop-replay");
+    let files: Vec<Vec<u8>> = (0..2)
+        .map(|k| {
+            let p = dir.join(format!("run{k}.rrd"));
+            let o = std::process::Command::new(bin)
+                .args(["paper-3d", p.to_str().unwrap(), "--set", "duration=0.3"])
+                .output()
+                .expect("run etcoop-replay");
+            assert!(
+                o.status.success(),
+                "etcoop-replay: {}",
+                String::from_utf8_lossy(&o.stderr)
+            );
+            std::fs::read(&p).unwrap()
+        })
+        .collect();
+    assert!(
+        files[0] == files[1],
+        "two processes wrote different files ({} and {} bytes)",
+        files[0].len(),
+        files[1].len()
+    );
+    let (c, out) = run(0.3);
+    let here = dir.join("here.rrd");
+    write_rrd(
+        &here,
+        "etcoop-paper-3d",
+        &c.spatial.as_ref().unwrap().model,
+        &out.trace,
+    )
+    .unwrap();
+    assert!(std::fs::read(&here).unwrap() == files[0]);
+    let r = read_rrd(&here).expect("read back");
+    assert_eq!(r.rows_of("world/object"), out.trace.nrows());
     std::fs::remove_dir_all(&dir).ok();
 }
 
