@@ -250,17 +250,7 @@ impl Plant {
         let zeros = vec![0.0; nj];
         let _ = self.evaluate(0.0, y, &zeros);
         let (_, qd, _, xod) = self.split(y);
-        let mut e = 0.0;
-        let mut o = 0;
-        for d in &self.ws.arms {
-            let n = d.mass.nrows();
-            for r in 0..n {
-                for c in 0..n {
-                    e += 0.5 * qd[o + r] * d.mass[(r, c)] * qd[o + c];
-                }
-            }
-            o += n;
-        }
+        let e = arms_kinetic_energy(self.ws.arms.iter().map(|d| &d.mass), qd);
         let mo = self.model.object.mass_diag();
         e + 0.5 * (mo[0] * xod[0] * xod[0] + mo[1] * xod[1] * xod[1] + mo[2] * xod[2] * xod[2])
     }
@@ -327,4 +317,24 @@ impl OdePlant for Plant {
     fn check(&mut self, t: f64, y: &[f64]) -> Result<(), SimError> {
         Plant::check(self, t, y)
     }
+}
+
+/// `Σ_i ½ q̇_iᵀ M_i q̇_i` over the arms' mass matrices, with `q̇` stacked arm after arm (the
+/// planar and the spatial plant's kinetic energy share it).
+pub(crate) fn arms_kinetic_energy<'a>(
+    masses: impl Iterator<Item = &'a nalgebra::DMatrix<f64>>,
+    qd: &[f64],
+) -> f64 {
+    let mut e = 0.0;
+    let mut o = 0;
+    for m in masses {
+        let n = m.nrows();
+        for r in 0..n {
+            for c in 0..n {
+                e += 0.5 * qd[o + r] * m[(r, c)] * qd[o + c];
+            }
+        }
+        o += n;
+    }
+    e
 }

@@ -383,17 +383,7 @@ impl SpatialPlant {
         let zeros = vec![0.0; nj];
         let _ = self.evaluate(0.0, y, &zeros);
         let (_, qd, x, nu) = self.split(y);
-        let mut e = 0.0;
-        let mut o = 0;
-        for d in &self.ws.arms {
-            let n = d.mass.nrows();
-            for r in 0..n {
-                for c in 0..n {
-                    e += 0.5 * qd[o + r] * d.mass[(r, c)] * qd[o + c];
-                }
-            }
-            o += n;
-        }
+        let e = crate::plant::arms_kinetic_energy(self.ws.arms.iter().map(|d| &d.mass), qd);
         let v = Vec3::new(nu[0], nu[1], nu[2]);
         let w = Vec3::new(nu[3], nu[4], nu[5]);
         let iw = x.rotation * self.model.object.inertia * x.rotation.transpose();
