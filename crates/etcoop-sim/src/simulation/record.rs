@@ -61,31 +61,15 @@ pub(crate) fn fill_row(row: &mut [f64], plant: &Plant, y: &[f64], rec: &Record) 
     };
     put(rec.t);
     xo.iter().chain(xod.iter()).for_each(|v| put(*v));
-    if let Some(r) = rec.r {
-        r.x.iter().for_each(|v| put(*v));
-        for c in 0..3 {
-            let e = r.x[c] - xo[c];
-            put(if c == 2 {
-                etcoop_model::wrap_angle(e)
-            } else {
-                e
-            });
-        }
-    }
-    q.iter().chain(qd).chain(rec.tau).for_each(|v| put(*v));
-    plant
-        .ws
-        .wrench
-        .iter()
-        .chain(rec.f_int)
-        .for_each(|v| put(*v));
-    put(plant.constraint_residual());
-    put(rec.sent as f64);
-    put(rec.held.map(|s| s as f64).unwrap_or(0.0));
-    if let Some((v, d)) = rec.sig {
-        put(v);
-        put(d);
-    }
+    put_reference(&mut put, rec, [xo[0], xo[1], xo[2]]);
+    put_tail(
+        &mut put,
+        q,
+        qd,
+        &plant.ws.wrench,
+        plant.constraint_residual(),
+        rec,
+    );
 }
 
 /// Column names of the trace of a spatial plant (docs/outputs.md): time; the object's position,
@@ -157,11 +141,24 @@ pub(crate) fn fill_row_spatial(
     quat.iter().for_each(|v| put(*v));
     put(phi);
     nu.iter().for_each(|v| put(*v));
-    if let Some(rf) = rec.r {
-        rf.x.iter().for_each(|v| put(*v));
-        let xo = [p.x, p.z, phi];
+    put_reference(&mut put, rec, [p.x, p.z, phi]);
+    put_tail(
+        &mut put,
+        q,
+        qd,
+        &plant.ws.wrench,
+        plant.constraint_residual(),
+        rec,
+    );
+}
+
+/// The reference columns of the task `(p_x, p_z, φ)`, when there is a reference: `x_d`, then
+/// `x_d − x` with the angle's difference wrapped.
+fn put_reference(put: &mut impl FnMut(f64), rec: &Record, x: [f64; 3]) {
+    if let Some(r) = rec.r {
+        r.x.iter().for_each(|v| put(*v));
         for c in 0..3 {
-            let e = rf.x[c] - xo[c];
+            let e = r.x[c] - x[c];
             put(if c == 2 {
                 etcoop_model::wrap_angle(e)
             } else {
@@ -169,14 +166,21 @@ pub(crate) fn fill_row_spatial(
             });
         }
     }
+}
+
+/// The columns after the object's, the same for both plants: joints, torques, wrenches and
+/// internal wrenches, residual, `sent`, `held_seq` (and `V`, `D`).
+fn put_tail(
+    put: &mut impl FnMut(f64),
+    q: &[f64],
+    qd: &[f64],
+    wrench: &[f64],
+    residual: f64,
+    rec: &Record,
+) {
     q.iter().chain(qd).chain(rec.tau).for_each(|v| put(*v));
-    plant
-        .ws
-        .wrench
-        .iter()
-        .chain(rec.f_int)
-        .for_each(|v| put(*v));
-    put(plant.constraint_residual());
+    wrench.iter().chain(rec.f_int).for_each(|v| put(*v));
+    put(residual);
     put(rec.sent as f64);
     put(rec.held.map(|s| s as f64).unwrap_or(0.0));
     if let Some((v, d)) = rec.sig {
