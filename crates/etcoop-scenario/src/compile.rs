@@ -694,16 +694,41 @@ pub fn belief(model: &SystemModel, b: &BeliefSpec, model_error: f64) -> SystemMo
     let mut m = model.clone();
     for a in &mut m.arms {
         for l in &mut a.links {
-            l.mass *= b.link_mass * s;
-            l.inertia *= b.link_inertia * s;
-            l.rotor_inertia *= b.rotor_inertia * s;
-            l.friction *= b.friction;
-            l.coulomb *= b.friction;
+            let fr = (&mut l.friction, &mut l.coulomb);
+            scale_link(b, s, &mut l.mass, &mut l.inertia, &mut l.rotor_inertia, fr);
         }
     }
-    m.object.mass *= b.object_mass * s;
-    m.object.inertia *= b.object_inertia * s;
+    scale_object(b, s, &mut m.object.mass, &mut m.object.inertia);
     m
+}
+
+/// One link's `[belief]` factors, planar or spatial (the inertia a number or a tensor): mass,
+/// inertia and rotor inertia × their factor × `s = 1 + model_error`; viscous and Coulomb
+/// friction × the friction factor.
+pub(crate) fn scale_link<I: std::ops::MulAssign<f64>>(
+    b: &BeliefSpec,
+    s: f64,
+    mass: &mut f64,
+    inertia: &mut I,
+    rotor_inertia: &mut f64,
+    (friction, coulomb): (&mut f64, &mut f64),
+) {
+    *mass *= b.link_mass * s;
+    *inertia *= b.link_inertia * s;
+    *rotor_inertia *= b.rotor_inertia * s;
+    *friction *= b.friction;
+    *coulomb *= b.friction;
+}
+
+/// The object's `[belief]` factors × `s = 1 + model_error`, planar or spatial.
+pub(crate) fn scale_object<I: std::ops::MulAssign<f64>>(
+    b: &BeliefSpec,
+    s: f64,
+    mass: &mut f64,
+    inertia: &mut I,
+) {
+    *mass *= b.object_mass * s;
+    *inertia *= b.object_inertia * s;
 }
 
 impl Compiled {

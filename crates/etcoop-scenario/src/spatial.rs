@@ -623,15 +623,11 @@ pub fn belief_spatial(model: &SpatialSystem, b: &BeliefSpec, model_error: f64) -
     let mut m = model.clone();
     for a in &mut m.arms {
         for l in &mut a.bodies {
-            l.mass *= b.link_mass * s;
-            l.inertia *= b.link_inertia * s;
-            l.rotor_inertia *= b.rotor_inertia * s;
-            l.friction *= b.friction;
-            l.coulomb *= b.friction;
+            let fr = (&mut l.friction, &mut l.coulomb);
+            crate::compile::scale_link(b, s, &mut l.mass, &mut l.inertia, &mut l.rotor_inertia, fr);
         }
     }
-    m.object.mass *= b.object_mass * s;
-    m.object.inertia *= b.object_inertia * s;
+    crate::compile::scale_object(b, s, &mut m.object.mass, &mut m.object.inertia);
     m
 }
 
