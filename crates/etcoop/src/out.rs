@@ -92,6 +92,10 @@ where
     res
 }
 
+/// The write buffer of [`write_with`]: 64 KiB, so a 6.28 s trace (≈ 400 kB) goes out in 7
+/// `write` calls instead of 49 (measured: `strace -c`).
+const WRITE_BUFFER: usize = 1 << 16;
+
 /// Write `path` from a writer callback (buffered), atomically.
 pub fn write_with<F>(path: &Path, f: F) -> anyhow::Result<()>
 where
@@ -100,7 +104,7 @@ where
     atomic(path, |tmp| {
         let what = || path.display().to_string();
         let file = std::fs::File::create(tmp).map_err(|e| OutputError::new(what(), e))?;
-        let mut w = io::BufWriter::new(file);
+        let mut w = io::BufWriter::with_capacity(WRITE_BUFFER, file);
         f(&mut w)
             .and_then(|_| w.flush())
             .and_then(|_| w.get_ref().sync_data())
