@@ -259,7 +259,10 @@ impl SensorInbox {
     pub fn new(nj: usize, k3: usize) -> Self {
         SensorInbox {
             latest: SensorSnapshot::new(nj, k3),
-            pool: vec![SensorSnapshot::new(nj, k3); POOL],
+            // Filled by the first `store`: most runs never send a sensor frame, and building
+            // 256 snapshots (1 024 allocations) was a tenth of a short run's start-up
+            // (callgrind, docs/benchmarks.md "Fifth session").
+            pool: Vec::new(),
             seq: 0,
             latest_seq: None,
             started: false,
@@ -278,6 +281,10 @@ impl SensorInbox {
 
     /// Keep `now` as the payload of the next sensor frame; returns its sequence number (1, 2, …).
     pub fn store(&mut self, now: &SensorSnapshot) -> u64 {
+        if self.pool.is_empty() {
+            let (nj, k3) = (self.latest.q.len(), self.latest.f.len());
+            self.pool = vec![SensorSnapshot::new(nj, k3); POOL];
+        }
         self.seq += 1;
         let slot = (self.seq as usize) % POOL;
         self.pool[slot].copy_from(now);
@@ -309,7 +316,10 @@ impl SensorInbox {
 
     /// Sensor frame `s` arrived (see [`SensorInbox::deliver`]).
     pub fn deliver_seq(&mut self, s: u64) -> bool {
-        if self.latest_seq.is_none_or(|h| s > h) && self.seq - s < POOL as u64 {
+        if !self.pool.is_empty()
+            && self.latest_seq.is_none_or(|h| s > h)
+            && self.seq - s < POOL as u64
+        {
             let slot = (s as usize) % POOL;
             let (pool, latest) = (&self.pool, &mut self.latest);
             latest.copy_from(&pool[slot]);
