@@ -7,6 +7,7 @@ summary.json written; `--no-plot`) against MuJoCo stepping the same chain with R
 
 Usage:
     python3 tools/mujoco-bench/ratio.py --etcoop target/release/etcoop [--rounds 9] [--plant-step 0.001]
+        (without --plant-step: the scenario's default step policy, 2.5 ms for this run)
         [--set plant.integrator=dopri5 --set plant.tolerance=1e-6]
 """
 import argparse
@@ -23,7 +24,9 @@ import passive_chain
 
 def etcoop_cpu(exe, step, out, extra):
     args = [exe, "run", "paper-passive", "--set", "duration=6.28", "--set", "plant.min_sigma=1e-9",
-            "--set", f"plant_step={step}", "--no-plot", "--out", out]
+            "--no-plot", "--out", out]
+    if step:
+        args += ["--set", f"plant_step={step}"]
     for s in extra:
         args += ["--set", s]
     p = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
@@ -48,7 +51,7 @@ def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--etcoop", required=True)
     p.add_argument("--rounds", type=int, default=9)
-    p.add_argument("--plant-step", default="0.001")
+    p.add_argument("--plant-step", default="", help="etcoop's plant_step, s (default: the scenario's step policy)")
     p.add_argument("--set", action="append", default=[], help="more etcoop --set KEY=VALUE (e.g. plant.integrator=dopri5)")
     args = p.parse_args()
     m = mujoco.MjModel.from_xml_string(passive_chain.model_xml())
@@ -60,7 +63,7 @@ def main():
         e.append(etcoop_cpu(args.etcoop, args.plant_step, out, args.set))
         j.append(mujoco_cpu(m, d, q0, 6280))
     me, mj = statistics.median(e), statistics.median(j)
-    print(f"etcoop (plant_step {args.plant_step} s {' '.join(args.set)}, whole process): median {me * 1e3:.1f} ms CPU over {args.rounds} runs (min {min(e) * 1e3:.1f})")
+    print(f"etcoop (plant_step {args.plant_step or 'default'} {' '.join(args.set)}, whole process): median {me * 1e3:.1f} ms CPU over {args.rounds} runs (min {min(e) * 1e3:.1f})")
     print(f"MuJoCo {mujoco.__version__} (RK4, 1 ms, 6280 steps, stepping only): median {mj * 1e3:.1f} ms CPU (min {min(j) * 1e3:.1f})")
     print(f"ratio MuJoCo / etcoop: {mj / me:.2f} (medians), {min(j) / min(e):.2f} (minima)")
 

@@ -72,12 +72,13 @@ fn check_timing(spec: &ScenarioSpec) -> Result<(), ScenarioError> {
             ),
         ));
     }
-    if spec.plant_step > spec.sample_time {
+    if spec.plant_step() > spec.sample_time {
         return Err(field(
             "plant_step",
             format!(
                 "must not exceed sample_time ({}), got {}",
-                spec.sample_time, spec.plant_step
+                spec.sample_time,
+                spec.plant_step()
             ),
         ));
     }
@@ -106,7 +107,7 @@ fn check_timing(spec: &ScenarioSpec) -> Result<(), ScenarioError> {
             format!("must be in [1e-14, 1e-2] (the dopri5 error tolerance per step), got {tol}"),
         ));
     }
-    let steps = spec.duration / spec.plant_step;
+    let steps = spec.duration / spec.plant_step();
     if steps > MAX_PLANT_STEPS {
         return Err(field(
             "plant_step",
@@ -123,7 +124,9 @@ pub fn compile(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
     crate::validate::name("name", &spec.name)?;
     positive("duration", spec.duration)?;
     positive("sample_time", spec.sample_time)?;
-    positive("plant_step", spec.plant_step)?;
+    if let Some(h) = spec.plant_step {
+        positive("plant_step", h)?;
+    }
     check_timing(&spec)?;
     if crate::spatial::is_spatial(&spec) {
         return crate::spatial::compile_spatial(spec);
@@ -293,7 +296,7 @@ pub fn compile(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
         scenario: spec.name.clone(),
         duration: spec.duration,
         sample_time: spec.sample_time,
-        plant_step: spec.plant_step,
+        plant_step: spec.plant_step(),
         integrator: spec.plant.method(),
         x0,
         v0: spec.object.initial_velocity,

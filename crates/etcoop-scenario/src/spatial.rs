@@ -459,7 +459,7 @@ pub fn compile_spatial(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
         scenario: spec.name.clone(),
         duration: spec.duration,
         sample_time: spec.sample_time,
-        plant_step: spec.plant_step,
+        plant_step: spec.plant_step(),
         integrator: spec.plant.method(),
         x0,
         v0,

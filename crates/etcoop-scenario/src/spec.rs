@@ -24,9 +24,10 @@ pub struct ScenarioSpec {
     /// Controller sample period, s.
     #[serde(default = "default_sample")]
     pub sample_time: f64,
-    /// Maximum RK4 step of the plant, s.
-    #[serde(default = "default_step")]
-    pub plant_step: f64,
+    /// Maximum step of the plant integrator, s; omitted: the default step policy
+    /// ([`ScenarioSpec::plant_step`]).
+    #[serde(default)]
+    pub plant_step: Option<f64>,
     /// Seed of every random stream of the run.
     #[serde(default = "default_seed")]
     pub seed: u64,
@@ -168,8 +169,48 @@ fn default_gravity() -> f64 {
 fn default_sample() -> f64 {
     0.01
 }
-fn default_step() -> f64 {
-    0.001
+/// The reference plant step: RK4 at 1 ms.
+pub const PLANT_STEP_REFERENCE: f64 = 0.001;
+/// The default plant step of planar, time-triggered runs of a smooth law (or none).
+pub const PLANT_STEP_SMOOTH: f64 = 0.0025;
+
+impl ScenarioSpec {
+    /// The plant step of the run: `plant_step` when the file gives it, else the default step
+    /// policy (issue 8; measured deviations from the 1 ms RK4 reference in docs/theory.md §11,
+    /// "Integration"):
+    /// - [`PLANT_STEP_SMOOTH`] (2.5 ms) for a planar plant with no law, gravity compensation or
+    ///   a backstepping law (proposed, AB, AUAB), **time-triggered** (`trigger = "tt"`, the
+    ///   default) and evaluated once per sample: nothing in the loop depends discontinuously on
+    ///   the state, and the measured deviations are small (the passive run ≤ 3.7e-7 m in its
+    ///   first second, the TT built-ins' metrics ≤ 1.1e-4 relative);
+    /// - [`PLANT_STEP_REFERENCE`] (1 ms) otherwise: event-triggered runs (a µm-level
+    ///   integration error can flip one transmission near the loop's margin and move the
+    ///   metrics by percent: measured, docs/benchmarks.md, "Fifth session"), the switching laws
+    ///   ET-SMC and ET-AC, `trigger_evaluation = "continuous"` (the step is the controller's
+    ///   rate there) and spatial plants (issue 9 integrates them at ≤ 1 ms);
+    ///
+    /// in both cases at most `sample_time`.
+    pub fn plant_step(&self) -> f64 {
+        if let Some(h) = self.plant_step {
+            return h;
+        }
+        let smooth_law = matches!(
+            self.controller,
+            ControllerSpec::None
+                | ControllerSpec::GravityCompensation { .. }
+                | ControllerSpec::Ab(_)
+                | ControllerSpec::Auab(_)
+                | ControllerSpec::Proposed(_)
+        );
+        let time_triggered = matches!(self.trigger, TriggerSpec::Tt);
+        let per_sample = self.trigger_evaluation == Evaluation::Periodic;
+        let h = if smooth_law && time_triggered && per_sample && !crate::spatial::is_spatial(self) {
+            PLANT_STEP_SMOOTH
+        } else {
+            PLANT_STEP_REFERENCE
+        };
+        h.min(self.sample_time)
+    }
 }
 fn default_seed() -> u64 {
     1

@@ -45,7 +45,8 @@ const DP5: [&str; 3] = [
 #[test]
 fn planar_passive_dopri5_within_1e6_m_of_the_1ms_rk4_reference() {
     let cols = ["px", "pz", "phi"];
-    let (r, rs, _) = run("paper-passive", &[], &cols);
+    // The reference: RK4 at 1 ms (the default step policy gives this run 2.5 ms).
+    let (r, rs, _) = run("paper-passive", &["plant_step=0.001"], &cols);
     let (c, cs, cres) = run("paper-passive", &DP5, &cols);
     let (f, _, _) = run(
         "paper-passive",

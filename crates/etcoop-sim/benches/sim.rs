@@ -15,6 +15,9 @@ fn bench(c: &mut Criterion) {
         "trigger={ kind = \"tt\" }",
         "disturbance.kind=none",
         "plant.min_sigma=1e-9",
+        // RK4 at 1 ms, as this bench has always measured (the default step policy would give
+        // this time-triggered run 2.5 ms; that case is `tools/mujoco-bench/ratio.py`'s).
+        "plant_step=0.001",
     ]
     .iter()
     .map(|s| s.to_string())

@@ -21,8 +21,9 @@ fn passive_paper_run_completes_through_the_singular_poses() {
     let s = &out.summary;
     assert!(!s.diverged, "{:?}", s.divergence_reason);
     assert_eq!(s.samples, 629);
+    // The default step policy's 2.5 ms: measured 3.9e-7 m (1 ms: below 1e-8 m).
     assert!(
-        s.max_constraint_residual_m < 1e-8,
+        s.max_constraint_residual_m < 1e-6,
         "{}",
         s.max_constraint_residual_m
     );

@@ -8,7 +8,8 @@
 //!   relative kinetic energy drift ≤ 1e-6 and grasp residual ≤ 1e-8 m at every step (measured:
 //!   8.4e-11 and 1.5e-11 m);
 //! - passive 1 s run of `paper-passive`: no divergence, every trace value finite, the object
-//!   falls (p_z drops by more than 0.1 m) and swings (p_z rises again afterwards), residual ≤ 1e-8 m;
+//!   falls (p_z drops by more than 0.1 m) and swings (p_z rises again afterwards), residual ≤ 1e-6 m
+//!   at the default 2.5 ms step and ≤ 1e-8 m at the 1 ms reference;
 //! - determinism: byte-identical trace CSV for two runs (also from another thread);
 //! - divergence: an absurd gravity or disturbance ends the run with `diverged`, a time and a
 //!   reason, and no non-finite value in the trace.
@@ -93,6 +94,7 @@ fn kinetic_energy_is_conserved_without_gravity_and_torque() {
     let c = load(
         "paper",
         &sets(&[
+            "plant_step=0.001",
             "gravity=0",
             "disturbance.kind=none",
             "controller={ kind = \"none\" }",
@@ -158,7 +160,15 @@ fn kinetic_energy_is_conserved_without_gravity_and_torque() {
 
 #[test]
 fn passive_run_falls_and_swings() {
-    let c = load("paper-passive", &[]).unwrap();
+    // The default step (2.5 ms, the step policy): residual ≤ 1e-6 m (measured 3.5e-7 m); the
+    // 1 ms RK4 reference: ≤ 1e-8 m (measured 9.2e-9 m).
+    for (extra, bound) in [(&[][..], 1e-6), (&["plant_step=0.001"][..], 1e-8)] {
+        passive_run_falls_and_swings_at(extra, bound);
+    }
+}
+
+fn passive_run_falls_and_swings_at(extra: &[&str], bound: f64) {
+    let c = load("paper-passive", &sets(extra)).unwrap();
     assert_eq!(c.run.duration, 1.0);
     let (out, _) = c.run().unwrap();
     let s = &out.summary;
@@ -192,12 +202,12 @@ fn passive_run_falls_and_swings() {
         "the chain must swing back up after the lowest point"
     );
     assert!(
-        s.max_constraint_residual_m <= 1e-8,
-        "residual {:e}",
+        s.max_constraint_residual_m <= bound,
+        "residual {:e} > {bound:e} ({extra:?})",
         s.max_constraint_residual_m
     );
     let res = out.trace.column("residual").unwrap();
-    assert!(res.iter().all(|r| *r <= 1e-8));
+    assert!(res.iter().all(|r| *r <= bound));
     // zero torque throughout
     for n in out.trace.names.iter().filter(|n| n.starts_with("tau")) {
         assert!(

@@ -90,7 +90,8 @@ fn run_writes_trace_summary_and_figure() {
     assert!(summary["wall_time_s"].as_f64().is_some_and(|w| w > 0.0));
     assert_eq!(summary["diverged"], false);
     let r = summary["max_constraint_residual_m"].as_f64().unwrap();
-    assert!((0.0..=1e-8).contains(&r), "residual {r}");
+    // The default step policy's 2.5 ms (measured 3.5e-7 m; 9.2e-9 m at plant_step = 0.001).
+    assert!((0.0..=1e-6).contains(&r), "residual {r}");
 
     let csv = read(&dir.join("trace.csv"));
     let mut lines = csv.lines();
