@@ -18,7 +18,9 @@ fn run(duration: f64) -> (etcoop_scenario::compile::Compiled, etcoop_sim::RunOut
 }
 
 fn tmp(tag: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("etcoop-replay-{tag}-{}", std::process::id()));
+    let dir =
+        std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("etcoop-replay-{tag}"));
+    let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     dir
 }

@@ -86,7 +86,7 @@ fn errors_name_the_field_on_one_line() {
 
 #[test]
 fn syntax_errors_carry_the_line() {
-    let dir = std::env::temp_dir().join(format!("etcoop-scenario-{}", std::process::id()));
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("etcoop-scenario");
     std::fs::create_dir_all(&dir).unwrap();
     let p = dir.join("bad.toml");
     std::fs::write(&p, "name = \"x\"\nduration = 1.0\nobject = { mass = [1\n").unwrap();

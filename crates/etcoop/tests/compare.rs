@@ -6,7 +6,8 @@ use std::process::Command;
 use std::sync::OnceLock;
 
 fn out_dir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("etcoop-compare-test-{}-{tag}", std::process::id()));
+    let d = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join(format!("etcoop-compare-test-{tag}"));
     let _ = std::fs::remove_dir_all(&d);
     d
 }

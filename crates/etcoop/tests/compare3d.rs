@@ -6,7 +6,7 @@ use std::process::Command;
 
 #[test]
 fn compare_paper_3d_reduced_writes_its_outputs_and_claims() {
-    let d = std::env::temp_dir().join(format!("etcoop-compare3d-test-{}", std::process::id()));
+    let d = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("etcoop-compare3d-test");
     let _ = std::fs::remove_dir_all(&d);
     let o = Command::new(env!("CARGO_BIN_EXE_etcoop"))
         .args(["compare", "paper-3d", "--set", "duration=2.5", "--out"])

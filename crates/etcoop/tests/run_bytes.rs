@@ -6,7 +6,8 @@ use std::process::Command;
 #[test]
 fn cli_run_writes_the_in_process_bytes() {
     for name in ["paper-wlan", "paper-passive"] {
-        let dir = std::env::temp_dir().join(format!("etcoop-bytes-{}-{name}", std::process::id()));
+        let dir =
+            std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("etcoop-bytes-{name}"));
         let _ = std::fs::remove_dir_all(&dir);
         let o = Command::new(env!("CARGO_BIN_EXE_etcoop"))
             .args(["run", name, "--no-wall-time", "--no-plot", "--out"])
@@ -34,7 +35,7 @@ fn cli_run_writes_the_in_process_bytes() {
 /// `schedule.png`; a run without kernels writes neither.
 #[test]
 fn kernel_runs_write_the_schedule() {
-    let dir = std::env::temp_dir().join(format!("etcoop-sched-{}", std::process::id()));
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("etcoop-sched");
     let _ = std::fs::remove_dir_all(&dir);
     let o = Command::new(env!("CARGO_BIN_EXE_etcoop"))
         .args([
