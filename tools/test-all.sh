@@ -8,7 +8,8 @@
 #   3. the 3-D replay checked by rerun's own CLI: target/debug/etcoop-replay writes paper-3d's
 #      .rrd, `rerun rrd verify` (rerun-sdk==0.36.3 from PyPI, the CLI only: --no-deps) loads it.
 # Needs the Rust toolchain, python3 (>= 3.9, with venv and pip) and PyPI. PYTHON=... picks the
-# interpreter; the wheel is built in target/py (reused by the next run).
+# interpreter; the wheel is built in target/py (reused by the next run). ETCOOP_FREE_TEST_BUILD=1
+# (set by .ci/run) deletes the test build after step 1 but for the two binaries steps 2-3 use.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 repo=$PWD
@@ -21,6 +22,14 @@ cargo test --workspace
 # package only and rebuild every dependency (measured: 3 min 56 s on a clean clone).
 test -x target/debug/etcoop || { echo "target/debug/etcoop was not built by cargo test" >&2; exit 1; }
 test -x target/debug/etcoop-replay || { echo "target/debug/etcoop-replay was not built by cargo test" >&2; exit 1; }
+du -sh target/debug | sed 's/^/disk: the test build, /'
+if [ "${ETCOOP_FREE_TEST_BUILD:-0}" = 1 ]; then
+    # CI (.ci/run) only: the Python half needs the two binaries, not the rest of the test build
+    # (about 3 GB). The binaries are hard links into target/debug/deps, so they survive.
+    find target/debug -mindepth 1 -maxdepth 1 ! -name etcoop ! -name etcoop-replay -exec rm -rf {} +
+    rm -rf target/tmp
+    du -sh target/debug | sed 's/^/disk: freed the test build but its two binaries, /'
+fi
 
 py=${PYTHON:-python3}
 work=$(mktemp -d)

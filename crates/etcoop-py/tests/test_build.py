@@ -1,6 +1,6 @@
-"""Build settings: crates/etcoop-py is its own Cargo workspace, and .ci/run checks it with the
-repository's target directory; its profiles must equal the repository's for every crate it
-builds, or every dependency is compiled twice (a difference in `debug` alone cost 9 minutes of
+"""Build settings: crates/etcoop-py is its own Cargo workspace, and .ci/run lints it in the
+workspace's lint target directory (target/lint); its profiles must equal the repository's for
+every crate it builds, or every dependency is compiled twice (a difference in `debug` alone cost 9 minutes of
 CI). Per-package overrides of crates outside the package's dependency tree (the repository's
 unoptimised rerun stack of crates/etcoop-replay) do not matter and are not copied."""
 from __future__ import annotations

@@ -315,11 +315,10 @@ impl SensorInbox {
     }
 
     /// Sensor frame `s` arrived (see [`SensorInbox::deliver`]).
+    /// A frame that was never stored (sequence 0, or newer than the newest `store`), one whose
+    /// payload the ring has overwritten, or one older than the newest delivered is ignored.
     pub fn deliver_seq(&mut self, s: u64) -> bool {
-        if !self.pool.is_empty()
-            && self.latest_seq.is_none_or(|h| s > h)
-            && self.seq - s < POOL as u64
-        {
+        if self.latest_seq.is_none_or(|h| s > h) && self.get(s).is_some() {
             let slot = (s as usize) % POOL;
             let (pool, latest) = (&self.pool, &mut self.latest);
             latest.copy_from(&pool[slot]);
@@ -340,5 +339,51 @@ impl SensorInbox {
     pub fn get(&self, seq: u64) -> Option<&SensorSnapshot> {
         (seq >= 1 && seq <= self.seq && self.seq - seq < POOL as u64)
             .then(|| &self.pool[(seq as usize) % POOL])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn snap(v: f64) -> SensorSnapshot {
+        let mut s = SensorSnapshot::new(2, 3);
+        s.q[0] = v;
+        s
+    }
+
+    #[test]
+    fn inbox_delivers_stored_frames_in_order_only() {
+        let mut inbox = SensorInbox::new(2, 3);
+        // Nothing stored: no frame can be delivered (and none panics).
+        assert!(!inbox.deliver_seq(0));
+        assert!(!inbox.deliver_seq(1));
+        assert_eq!(inbox.store(&snap(1.0)), 1);
+        assert_eq!(inbox.store(&snap(2.0)), 2);
+        // Sequence 0 and frames newer than the newest stored are not frames of this link.
+        assert!(!inbox.deliver_seq(0));
+        assert!(!inbox.deliver_seq(3));
+        assert!(!inbox.deliver_seq(u64::MAX));
+        assert!(inbox.deliver_seq(2));
+        assert_eq!(inbox.latest().q[0], 2.0);
+        // Older than the newest delivered: a late frame is dropped.
+        assert!(!inbox.deliver_seq(1));
+        assert_eq!(inbox.latest().q[0], 2.0);
+        assert_eq!(inbox.applied, 1);
+    }
+
+    #[test]
+    fn inbox_drops_frames_the_ring_overwrote() {
+        let mut inbox = SensorInbox::new(2, 3);
+        for i in 1..=(POOL as u64 + 1) {
+            inbox.store(&snap(i as f64));
+        }
+        // Frame 1's slot now holds frame POOL + 1.
+        assert!(inbox.get(1).is_none());
+        assert!(!inbox.deliver_seq(1));
+        assert!(inbox.deliver_seq(2));
+        assert_eq!(inbox.latest().q[0], 2.0);
+        assert!(inbox.deliver_seq(POOL as u64 + 1));
+        assert_eq!(inbox.latest().q[0], (POOL + 1) as f64);
     }
 }
