@@ -25,7 +25,8 @@ test -x target/debug/etcoop-replay || { echo "target/debug/etcoop-replay was not
 du -sh target/debug | sed 's/^/disk: the test build, /'
 if [ "${ETCOOP_FREE_TEST_BUILD:-0}" = 1 ]; then
     # CI (.ci/run) only: the Python half needs the two binaries, not the rest of the test build
-    # (about 3 GB). The binaries are hard links into target/debug/deps, so they survive.
+    # (2.5 GB measured). The binaries are hard links (or copies) of files in target/debug/deps,
+    # so they survive.
     find target/debug -mindepth 1 -maxdepth 1 ! -name etcoop ! -name etcoop-replay -exec rm -rf {} +
     rm -rf target/tmp
     du -sh target/debug | sed 's/^/disk: freed the test build but its two binaries, /'
