@@ -163,6 +163,32 @@ fn model_error(e: ModelError) -> ScenarioError {
     }
 }
 
+/// The text of the URDF file at `path`, reading at most one byte beyond
+/// [`MAX_URDF_BYTES`](etcoop_model::spatial::urdf_import::MAX_URDF_BYTES) whatever the file is
+/// (a regular file, a pipe, a device such as `/dev/zero`); the error names the path.
+fn read_urdf(path: &str) -> Result<String, String> {
+    use etcoop_model::spatial::urdf_import::MAX_URDF_BYTES;
+    use std::io::Read;
+    let cannot = |e: std::io::Error| format!("cannot read `{path}`: {e}");
+    let mut bytes = Vec::new();
+    std::fs::File::open(path)
+        .map_err(cannot)?
+        .take(MAX_URDF_BYTES as u64 + 1)
+        .read_to_end(&mut bytes)
+        .map_err(cannot)?;
+    if bytes.len() > MAX_URDF_BYTES {
+        return Err(format!(
+            "`{path}` is larger than the URDF size limit of {MAX_URDF_BYTES} bytes"
+        ));
+    }
+    String::from_utf8(bytes).map_err(|e| {
+        format!(
+            "`{path}` is not UTF-8 (invalid byte at offset {})",
+            e.utf8_error().valid_up_to()
+        )
+    })
+}
+
 fn build_arm(i: usize, a: &ArmSpec) -> Result<SpatialArm, ScenarioError> {
     let pre = format!("arms[{i}]");
     let name = if a.name.is_empty() {
@@ -190,9 +216,7 @@ fn build_arm(i: usize, a: &ArmSpec) -> Result<SpatialArm, ScenarioError> {
             ))
         }
         (Some(path), None) => {
-            let text = std::fs::read_to_string(path).map_err(|e| {
-                field(format!("{pre}.urdf"), format!("cannot read `{path}`: {e}"))
-            })?;
+            let text = read_urdf(path).map_err(|m| field(format!("{pre}.urdf"), m))?;
             let tool = a.tool_frame.as_deref().unwrap_or("tool");
             etcoop_model::spatial::urdf_import::arm_from_urdf(&text, &name, tool, base)
                 .map_err(|e| field(format!("{pre}.urdf"), format!("`{path}`: {e}")))?

@@ -7,6 +7,7 @@ pub mod scenario;
 pub mod sweep_range;
 pub mod udp_datagram;
 pub mod udp_payload;
+pub mod urdf;
 
 /// Every target.
 pub const ALL: &[&Target] = &[
@@ -14,6 +15,7 @@ pub const ALL: &[&Target] = &[
     &sweep_range::TARGET,
     &udp_datagram::TARGET,
     &udp_payload::TARGET,
+    &urdf::TARGET,
 ];
 
 /// A target by name.
