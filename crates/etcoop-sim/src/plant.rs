@@ -138,9 +138,8 @@ impl Plant {
             tau,
             &self.tau_d,
         )
-        .map_err(|e| SimError::Diverged {
-            t,
-            reason: e.to_string(),
+        .map_err(|e| {
+            crate::error::dynamics_failure(t, y, tau, e, |i| crate::error::planar_state_name(nj, i))
         })
     }
 

@@ -255,9 +255,10 @@ impl SpatialPlant {
             &self.tau_applied,
             &self.tau_d,
         )
-        .map_err(|e| SimError::Diverged {
-            t,
-            reason: e.to_string(),
+        .map_err(|e| {
+            crate::error::dynamics_failure(t, y, &self.tau_applied, e, |i| {
+                crate::error::spatial_state_name(nj, i)
+            })
         })
     }
 
