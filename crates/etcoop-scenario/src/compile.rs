@@ -35,6 +35,9 @@ pub struct Compiled {
     pub run: RunConfig,
     /// Divergence limits.
     pub limits: DivergenceLimits,
+    /// Notes for the user about how the overrides were applied (a section's kind changed and
+    /// fields of the old kind dropped), one line each; the CLI prints them on stderr.
+    pub notes: Vec<String>,
 }
 
 fn model_error(e: ModelError) -> ScenarioError {
@@ -154,6 +157,13 @@ pub fn compile(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
     for (i, a) in spec.arms.iter().enumerate() {
         if !a.name.is_empty() {
             crate::validate::name(&format!("arms[{i}].name"), &a.name)?;
+        }
+        for (j, l) in a.links.iter().enumerate() {
+            // A real link has extent: its inertia about the centre of mass is positive (with 0
+            // and the centre of mass on the joint axis the joint would have no inertia at all).
+            if let Some(v) = l.inertia {
+                positive(&format!("arms[{i}].links[{j}].inertia"), v)?;
+            }
         }
     }
     let arms: Vec<ArmModel> = spec
@@ -313,6 +323,7 @@ pub fn compile(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
         spatial: None,
         run,
         limits,
+        notes: Vec::new(),
     };
     check_reference(&c)?;
     check_trigger_signals(&c)?;
@@ -478,10 +489,12 @@ fn check_adaptation(a: &AdaptationParams) -> Result<(), ScenarioError> {
         ("adaptation.bound", a.bound),
         ("adaptation.disturbance_max", a.disturbance_max),
         ("adaptation.prediction", a.prediction),
-        ("adaptation.memory", a.memory),
     ] {
         gains(n, &[v], false)?;
     }
+    // λ_m > 0: the excitation memory forgets at rate λ_m, so it stays bounded
+    // (‖Q‖ ≤ sup‖φ‖²/λ_m); `prediction = 0` is how the prediction term is switched off.
+    gains("adaptation.memory", &[a.memory], true)?;
     gains("adaptation.payload_max", &a.payload_max, false)?;
     gains("adaptation.friction_max", &a.friction_max, false)
 }
@@ -511,6 +524,15 @@ fn check_harmonics(spec: &ScenarioSpec) -> Result<(), ScenarioError> {
         _ => return Ok(()),
     };
     if terms.harmonics > 0 && terms.frequency.is_none() && reference_frequency(spec).is_none() {
+        if let Some(Trajectory::Lemniscate { rate, .. }) = &spec.reference {
+            return Err(field(
+                "reference.rate",
+                format!(
+                    "must be non-zero here: the {} harmonics of controller.regressor_terms take their fundamental frequency from the lemniscate's rate (or set controller.regressor_terms.frequency), got {rate}",
+                    terms.harmonics
+                ),
+            ));
+        }
         return Err(field(
             "controller.regressor_terms.harmonics",
             format!(

@@ -47,7 +47,7 @@ pub fn join(prefix: &str, inner: &str) -> String {
 
 /// Deserialise `v` as `T`; an error names `prefix` + the path inside `v`.
 pub fn at<T: DeserializeOwned>(v: Value, prefix: &str) -> Result<T, FieldError> {
-    serde_path_to_error::deserialize(v).map_err(|e| {
+    serde_path_to_error::deserialize(crate::strict::Strict(v)).map_err(|e| {
         let inner = e.path().to_string();
         let message = e.inner().message().trim().to_string();
         let mut path = join(prefix, &inner);

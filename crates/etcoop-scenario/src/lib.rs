@@ -17,6 +17,7 @@ pub mod overrides;
 pub mod range;
 pub mod spatial;
 pub mod spec;
+pub mod strict;
 pub mod validate;
 
 pub use compile::{compile, Compiled};
@@ -24,43 +25,103 @@ pub use error::ScenarioError;
 
 /// Load a scenario by built-in name or file path, apply `key=value` overrides, compile.
 /// A scenario file's relative `arms[].urdf` paths are read from the file's directory.
+/// The notes of the overrides (a section's kind changed, fields dropped) are in
+/// [`Compiled::notes`].
 pub fn load(name_or_path: &str, sets: &[String]) -> Result<Compiled, ScenarioError> {
-    let (origin, value) = tree(name_or_path, sets)?;
-    load_value(&origin, value)
+    let (origin, value, notes) = tree_noted(name_or_path, sets)?;
+    let mut c = load_value(&origin, value)?;
+    c.notes = notes;
+    Ok(c)
 }
 
 /// [`load`] from the TOML text itself; `origin` names it in errors (a file name, `built-in x`).
 /// Relative `arms[].urdf` paths are read from the current directory.
 pub fn load_text(origin: &str, text: &str, sets: &[String]) -> Result<Compiled, ScenarioError> {
-    load_value(origin, tree_text(origin, text, sets)?)
+    let (value, notes) = tree_text_noted(origin, text, sets)?;
+    let mut c = load_value(origin, value)?;
+    c.notes = notes;
+    Ok(c)
 }
 
 /// The value tree of a built-in or a file after the `key=value` overrides, not yet validated
 /// (for callers that edit it further: sweeps, the Python bindings). Returns `(origin, tree)`.
 /// A file's relative `arms[].urdf` paths are resolved against the file's directory, as by
 /// [`load`].
+/// The notes of the overrides are dropped ([`tree_noted`] keeps them).
 pub fn tree(name_or_path: &str, sets: &[String]) -> Result<(String, toml::Value), ScenarioError> {
+    tree_noted(name_or_path, sets).map(|(origin, value, _)| (origin, value))
+}
+
+/// [`tree`] and the notes of the overrides (see [`overrides::apply`]).
+pub fn tree_noted(
+    name_or_path: &str,
+    sets: &[String],
+) -> Result<(String, toml::Value, Vec<String>), ScenarioError> {
     let (origin, text) = builtins::source(name_or_path)?;
-    let mut value = tree_text(&origin, &text, sets)?;
+    let (mut value, notes) = tree_text_noted(&origin, &text, sets)?;
     if !builtins::names().contains(&name_or_path) {
         if let Some(d) = std::path::Path::new(name_or_path).parent() {
             spatial::resolve_urdf_paths(&mut value, d);
         }
     }
-    Ok((origin, value))
+    Ok((origin, value, notes))
 }
 
 /// [`tree`] from the TOML text itself (no path is resolved).
 pub fn tree_text(origin: &str, text: &str, sets: &[String]) -> Result<toml::Value, ScenarioError> {
-    let mut value: toml::Value = toml::from_str(text).map_err(|e| ScenarioError::Parse {
-        origin: origin.to_string(),
-        message: one_line(e.message()),
-        line: e.span().map(|s| text[..s.start].lines().count().max(1)),
-    })?;
+    tree_text_noted(origin, text, sets).map(|(value, _)| value)
+}
+
+/// [`tree_text`] and the notes of the overrides (see [`overrides::apply`]).
+pub fn tree_text_noted(
+    origin: &str,
+    text: &str,
+    sets: &[String],
+) -> Result<(toml::Value, Vec<String>), ScenarioError> {
+    let mut value: toml::Value = toml::from_str(text).map_err(|e| parse_error(origin, text, &e))?;
+    let mut notes = Vec::new();
     for s in sets {
-        overrides::apply(&mut value, s).map_err(|m| override_error(s, &m))?;
+        let note = overrides::apply(&mut value, s).map_err(|m| override_error(s, &m))?;
+        notes.extend(note.map(|n| format!("--set {}: {n}", decode::clip(s))));
     }
-    Ok(value)
+    Ok((value, notes))
+}
+
+/// A TOML syntax error: the parser's message, or, where the parser gives none (a control
+/// character or a bare carriage return in a comment or string), what character it stopped at;
+/// the line in the error's position, the column in its message.
+fn parse_error(origin: &str, text: &str, e: &toml::de::Error) -> ScenarioError {
+    let start = e.span().map(|s| s.start.min(text.len()));
+    let at = start.map(|s| {
+        let s = (0..=s)
+            .rev()
+            .find(|&i| text.is_char_boundary(i))
+            .unwrap_or(0);
+        let before = &text[..s];
+        let line = before.matches('\n').count() + 1;
+        let column = before.rsplit('\n').next().unwrap_or("").chars().count() + 1;
+        (s, line, column)
+    });
+    let mut message = one_line(e.message());
+    if message.is_empty() {
+        message = match at.and_then(|(s, ..)| text[s..].chars().next()) {
+            None => "unexpected end of the file".to_string(),
+            Some('\r') => "a carriage return (U+000D) that does not end a line: TOML lines end with LF or CRLF".to_string(),
+            Some(c) if c.is_control() => format!(
+                "control character U+{:04X} is not allowed here (TOML allows only tab in comments and strings)",
+                c as u32
+            ),
+            Some(c) => format!("unexpected character {c:?} (U+{:04X})", c as u32),
+        };
+    }
+    if let Some((_, _, column)) = at {
+        message = format!("{message} (column {column})");
+    }
+    ScenarioError::Parse {
+        origin: origin.to_string(),
+        message,
+        line: at.map(|(_, l, _)| l),
+    }
 }
 
 /// The error of an override `set` (`key=value` text) that could not be applied.

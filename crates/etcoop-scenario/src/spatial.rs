@@ -493,6 +493,7 @@ pub fn compile_spatial(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
         }),
         run,
         limits,
+        notes: Vec::new(),
     };
     check_reference(&c)?;
     check_trigger_signals(&c)?;
@@ -645,6 +646,28 @@ pub fn removed_fields(v: &toml::Value) -> Result<(), (String, String)> {
              docs/scenarios.md)"
                 .into(),
         ));
+    }
+    Ok(())
+}
+
+/// A spatial arm (`urdf` or a spatial preset) takes its links from its model: a `links` key,
+/// even an empty list, is a planar-arm field. Checked on the tree, where an empty list and an
+/// absent key differ.
+pub fn no_planar_links(v: &toml::Value) -> Result<(), (String, String)> {
+    let Some(arms) = v.get("arms").and_then(|a| a.as_array()) else {
+        return Ok(());
+    };
+    for (i, a) in arms.iter().enumerate() {
+        let spatial = a.get("urdf").is_some()
+            || a.get("preset")
+                .and_then(|p| p.as_str())
+                .is_some_and(|p| SPATIAL_PRESETS.contains(&p));
+        if spatial && a.get("links").is_some() {
+            return Err((
+                format!("arms[{i}].links"),
+                "is a planar-arm field; remove it (a spatial arm's links come from its preset or URDF, see docs/scenarios.md)".into(),
+            ));
+        }
     }
     Ok(())
 }

@@ -28,8 +28,9 @@ pub struct ScenarioSpec {
     /// ([`ScenarioSpec::plant_step`]).
     #[serde(default)]
     pub plant_step: Option<f64>,
-    /// Seed of every random stream of the run.
-    #[serde(default = "default_seed")]
+    /// Seed of every random stream of the run: any 64-bit value. TOML integers are signed, so
+    /// a negative one is taken as its two's complement (`-1` is `u64::MAX`).
+    #[serde(default = "default_seed", deserialize_with = "seed")]
     pub seed: u64,
     /// Plant numerics.
     #[serde(default)]
@@ -214,6 +215,25 @@ impl ScenarioSpec {
 }
 fn default_seed() -> u64 {
     1
+}
+
+/// `seed`: a non-negative or negative 64-bit integer, as `u64` (a negative value is its two's
+/// complement).
+fn seed<'de, D: serde::Deserializer<'de>>(d: D) -> Result<u64, D::Error> {
+    struct V;
+    impl serde::de::Visitor<'_> for V {
+        type Value = u64;
+        fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+            f.write_str("a 64-bit integer")
+        }
+        fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<u64, E> {
+            Ok(v as u64)
+        }
+        fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<u64, E> {
+            Ok(v)
+        }
+    }
+    d.deserialize_u64(V)
 }
 fn default_disturbance() -> Disturbance {
     Disturbance::None
@@ -535,6 +555,7 @@ pub enum ControllerSpec {
 pub fn from_value(mut v: toml::Value) -> Result<ScenarioSpec, (String, String)> {
     expand_presets(&mut v)?;
     crate::spatial::removed_fields(&v)?;
+    crate::spatial::no_planar_links(&v)?;
     decode::numbers(&v, "")?;
     for (key, kinds) in TAGGED {
         if let Some(t) = v.get(key) {
@@ -562,6 +583,32 @@ pub const TAGGED: &[(&str, Kinds)] = &[
     ("reference", REFERENCE_KINDS),
     ("network", crate::network::KINDS),
 ];
+
+/// The kinds of the tagged table at the override path `parts` (`["trigger"]`,
+/// `["network", "jitter"]`, `["kernels", "sensor", "load", "0", "exec"]`, …) and its path in
+/// the spec's notation (`kernels.sensor.load[0].exec`); `None` when the table is not tagged.
+pub fn kinds_at(parts: &[&str]) -> Option<(String, Kinds)> {
+    const NODES: [&str; 3] = ["sensor", "controller", "actuator"];
+    match parts {
+        [key] => TAGGED
+            .iter()
+            .find(|(k, _)| k == key)
+            .map(|(k, kinds)| (k.to_string(), *kinds)),
+        ["network", "jitter"] => Some(("network.jitter".into(), JITTER_KINDS)),
+        ["kernels", node, "exec"] if NODES.contains(node) => {
+            Some((format!("kernels.{node}.exec"), crate::kernels::EXEC_KINDS))
+        }
+        ["kernels", node, "load", i, "exec"]
+            if NODES.contains(node) && i.parse::<usize>().is_ok() =>
+        {
+            Some((
+                format!("kernels.{node}.load[{i}].exec"),
+                crate::kernels::EXEC_KINDS,
+            ))
+        }
+        _ => None,
+    }
+}
 
 /// `[controller]` kinds (one line per [`ControllerSpec`] variant).
 pub const CONTROLLER_KINDS: Kinds = &[

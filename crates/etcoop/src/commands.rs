@@ -6,6 +6,19 @@ use std::path::Path;
 use std::process::ExitCode;
 use std::time::Instant;
 
+/// Load a scenario with its `--set` overrides ([`etcoop_scenario::load`]) and print the
+/// notes of the overrides (a section's kind changed, fields of the old kind dropped) on stderr.
+pub fn load(
+    scenario: &str,
+    sets: &[String],
+) -> Result<etcoop_scenario::Compiled, etcoop_scenario::ScenarioError> {
+    let c = etcoop_scenario::load(scenario, sets)?;
+    for n in &c.notes {
+        note!("note: {n}");
+    }
+    Ok(c)
+}
+
 /// `etcoop run`.
 pub fn run(
     scenario: &str,
@@ -14,7 +27,7 @@ pub fn run(
     wall_time: bool,
     plot: bool,
 ) -> Result<ExitCode> {
-    let c = etcoop_scenario::load(scenario, sets)?;
+    let c = load(scenario, sets)?;
     let t0 = Instant::now();
     let (mut res, _comm) = c.run()?;
     let wall = t0.elapsed().as_secs_f64();
@@ -101,7 +114,7 @@ pub fn dynamics(
     sets: &[String],
 ) -> Result<()> {
     use etcoop_scenario::inspect::{arm_dynamics, CLI_ARGS};
-    let c = etcoop_scenario::load(scenario, sets)?;
+    let c = load(scenario, sets)?;
     let spatial = c.spatial.as_ref().map(|s| &s.model);
     let qd = (!qd.is_empty()).then_some(qd);
     let d = arm_dynamics(&c.model, spatial, arm, q, qd, CLI_ARGS)?;

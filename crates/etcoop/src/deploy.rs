@@ -78,7 +78,7 @@ pub fn serve(
     wall_time: bool,
     wait: f64,
 ) -> Result<ExitCode> {
-    let c = etcoop_scenario::load(&common.scenario, &common.sets)?;
+    let c = crate::commands::load(&common.scenario, &common.sets)?;
     let opts = PlantOptions {
         listen: resolve("--listen", listen)?,
         key: read_key_file(&common.key_file)?,
@@ -175,7 +175,7 @@ pub fn serve(
 
 /// `etcoop control`.
 pub fn control_cmd(common: Common, connect: &str) -> Result<ExitCode> {
-    let c = etcoop_scenario::load(&common.scenario, &common.sets)?;
+    let c = crate::commands::load(&common.scenario, &common.sets)?;
     let opts = ControlOptions {
         connect: resolve("--connect", connect)?,
         key: read_key_file(&common.key_file)?,

@@ -248,7 +248,7 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
             out,
             sets,
         } => {
-            let c = etcoop_scenario::load(&scenario, &sets)?;
+            let c = commands::load(&scenario, &sets)?;
             let spatial = c.spatial.as_ref().map(|s| &s.model);
             let text = etcoop_scenario::inspect::arm_urdf(
                 &c.model,

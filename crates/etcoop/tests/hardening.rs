@@ -63,6 +63,17 @@ fn input_errors_exit_2_before_anything_is_written() {
         ("plant_step=1e-320", "plant_step"),
         ("sample_time=7", "sample_time"),
         ("name=\"\"", "name"),
+        // A table given as an array is an error at that field, not an assignment by position.
+        ("sensors.noise=[0.01]", "sensors.noise"),
+        ("plant=[0.0,0.0]", "`plant`"),
+        ("kernels=[]", "`kernels`"),
+        ("arms.0.grasp=[[0.0,0.0]]", "arms[0].grasp"),
+        ("arms.0.links.2.inertia=0", "arms[0].links[2].inertia"),
+        (
+            "controller.adaptation.memory=0",
+            "controller.adaptation.memory",
+        ),
+        ("reference.rate=0", "reference.rate"),
     ] {
         input_error(&["run", "paper", "--set", set, "--out", o], &out, needle);
     }
@@ -121,6 +132,72 @@ fn input_errors_exit_2_before_anything_is_written() {
         "gravity",
     );
     input_error(&["scenarios", "--print", "no-such"], &out, "no-such");
+}
+
+#[test]
+fn syntax_errors_carry_a_message() {
+    let d = scratch("syntax");
+    let out = d.join("out");
+    let o = out.to_str().unwrap();
+    for (name, text, needle) in [
+        (
+            "cr.toml",
+            "# c\rname = \"a\"\n",
+            "cr.toml:1: a carriage return",
+        ),
+        (
+            "ctl.toml",
+            "# c\u{1}\nname = \"a\"\n",
+            "ctl.toml:1: control character U+0001",
+        ),
+    ] {
+        let f = d.join(name);
+        std::fs::write(&f, text).unwrap();
+        input_error(&["run", f.to_str().unwrap(), "--out", o], &out, needle);
+    }
+}
+
+#[test]
+fn a_kind_changed_by_set_runs_and_says_what_was_dropped() {
+    let d = scratch("kind");
+    let out = d.join("out");
+    let o = out.to_str().unwrap();
+    let sets = ["duration=0.05", "--set", "trigger.kind=\"tt\""];
+    let mut args = vec!["run", "paper", "--no-plot", "--out", o, "--set"];
+    args.extend(sets);
+    let r = etcoop(&args);
+    let e = stderr(&r);
+    assert_eq!(r.status.code(), Some(0), "{e}");
+    let notes: Vec<&str> = e.lines().filter(|l| l.starts_with("note: ")).collect();
+    assert_eq!(notes.len(), 1, "{e}");
+    assert!(notes[0].contains("`trigger.xi`"), "{e}");
+    for set in ["controller.kind=\"ab\"", "network.kind=\"bernoulli\""] {
+        let r = etcoop(&[
+            "run",
+            "paper",
+            "--no-plot",
+            "--out",
+            o,
+            "--set",
+            "duration=0.05",
+            "--set",
+            set,
+        ]);
+        assert_eq!(r.status.code(), Some(0), "{set}: {}", stderr(&r));
+    }
+    // seed = -1 is a 64-bit seed like any other.
+    let r = etcoop(&[
+        "run",
+        "paper",
+        "--no-plot",
+        "--out",
+        o,
+        "--set",
+        "duration=0.05",
+        "--set",
+        "seed=-1",
+    ]);
+    assert_eq!(r.status.code(), Some(0), "{}", stderr(&r));
 }
 
 #[test]
