@@ -1,9 +1,9 @@
 //! The scenario path: TOML text + `--set` overrides → spec → `compile` (docs/scenarios.md).
 //!
 //! Input: UTF-8 (lossy) text; the part before a line `%%` is the scenario file, every line
-//! after it one `--set KEY=VALUE`. Oracle: no panic; an error is one line; an accepted
-//! scenario satisfies the limits `compile` promises (finite timing within the sample and
-//! step limits, a valid name, a buildable channel).
+//! after it one `--set KEY=VALUE`. Oracle: no panic; an error is one line with a message; an
+//! accepted scenario satisfies the limits `compile` promises (finite timing within the sample
+//! and step limits, a valid name, a buildable channel) and its notes are one line each.
 use crate::{Outcome, Target};
 use etcoop_scenario::validate::{MAX_NAME_BYTES, MAX_PLANT_STEPS, MAX_SAMPLES};
 
@@ -89,6 +89,45 @@ const DICTIONARY: &[&str] = &[
     "controller={kind=\"none\"}",
     "trigger={kind=\"tt\"}",
     "network={kind=\"wlan\"}",
+    "=[]",
+    "=[0.0,0.0]",
+    "=[[]]",
+    "plant=[0.0,0.0]",
+    "plant.rapier=[]",
+    "sensors.noise=[0.01]",
+    "kernels=[]",
+    "kernels.sensor=[]",
+    "belief=[1.0]",
+    "object=[]",
+    "controller.force=[1.0]",
+    "controller.adaptation=[]",
+    "controller.regressor_terms=[]",
+    "controller.sr_inverse=[]",
+    "arms.0=[]",
+    "arms.0.grasp=[]",
+    "arms.0.links.0=[]",
+    "network.interferers.0=[]",
+    "trigger.kind=tt",
+    "trigger.kind=\"fixed\"",
+    "trigger.kind=dynamic",
+    "trigger.kind=state-error",
+    "controller.kind=\"ab\"",
+    "controller.kind=et-smc",
+    "controller.kind=et-ac",
+    "controller.kind=proposed-3d",
+    "network.kind=\"bernoulli\"",
+    "network.kind=wlan",
+    "network.jitter.kind=exponential",
+    "disturbance.kind=none",
+    "disturbance.kind=paper",
+    "reference.kind=hold",
+    "reference.kind=lemniscate",
+    "kernels.controller.exec.kind=measured",
+    "kernels.sensor.load.0.exec.kind=normal",
+    "seed=-1",
+    "\r",
+    "\u{1}",
+    "\u{7f}",
     "true",
     "false",
     "\u{0}",
@@ -116,6 +155,15 @@ fn run(input: &[u8]) -> Result<Outcome, String> {
             if m.contains('\n') {
                 return Err(format!("multi-line error: {m:?}"));
             }
+            let message = match &e {
+                etcoop_scenario::ScenarioError::Parse { message, .. }
+                | etcoop_scenario::ScenarioError::Field { message, .. }
+                | etcoop_scenario::ScenarioError::Override { message, .. } => message.as_str(),
+                etcoop_scenario::ScenarioError::NotFound(_, why) => why.as_str(),
+            };
+            if message.trim().is_empty() || message.trim().starts_with("(column") {
+                return Err(format!("error without a message: {m:?}"));
+            }
             Ok(Outcome::Rejected)
         }
         Ok(c) => {
@@ -133,6 +181,9 @@ fn run(input: &[u8]) -> Result<Outcome, String> {
             }
             if c.spec.name.is_empty() || c.spec.name.len() > MAX_NAME_BYTES {
                 return Err(format!("accepted name {:?}", c.spec.name));
+            }
+            if let Some(n) = c.notes.iter().find(|n| n.contains('\n') || n.is_empty()) {
+                return Err(format!("note not on one line: {n:?}"));
             }
             if let Err(e) = c.spec.network.validate() {
                 return Err(format!("accepted a channel that does not build: {e:?}"));
