@@ -168,7 +168,14 @@ fn draw(
     }
     for (i, l) in lines.iter().enumerate() {
         let decimated: Vec<Vec<Pt>> = l.iter().map(|r| decimate_line(r, &map)).collect();
-        frame::draw_lines(&mut chart, &decimated, colour(i), theme.line, false)?;
+        frame::draw_lines(
+            &mut chart,
+            &decimated,
+            colour(i),
+            theme.line,
+            false,
+            theme.vector,
+        )?;
     }
     if let Some(pos) = inside {
         legend.draw_inside(&chart.plotting_area().strip_coord_spec(), pos, theme)?;

@@ -150,3 +150,76 @@ mod tests {
         assert_eq!(decimate_points(&pts, &map).len(), 10);
     }
 }
+
+/// The vertices of a polyline in pixel coordinates that change how it is drawn: consecutive
+/// duplicates dropped, then Douglas–Peucker with a tolerance of half a pixel, so that every
+/// vertex that deviates by a pixel or more from the simplified line — a peak, a corner, a
+/// spike — is kept. The endpoints always stay.
+pub(crate) fn simplify_pixels(path: &[(i32, i32)]) -> Vec<(i32, i32)> {
+    let mut pts: Vec<(i32, i32)> = Vec::with_capacity(path.len());
+    for &p in path {
+        if pts.last() != Some(&p) {
+            pts.push(p);
+        }
+    }
+    if pts.len() <= 2 {
+        return pts;
+    }
+    let mut keep = vec![false; pts.len()];
+    keep[0] = true;
+    keep[pts.len() - 1] = true;
+    let mut stack = vec![(0usize, pts.len() - 1)];
+    while let Some((a, b)) = stack.pop() {
+        if b <= a + 1 {
+            continue;
+        }
+        let (ax, ay) = (f64::from(pts[a].0), f64::from(pts[a].1));
+        let (bx, by) = (f64::from(pts[b].0), f64::from(pts[b].1));
+        let (dx, dy) = (bx - ax, by - ay);
+        let len = dx.hypot(dy);
+        let (mut far, mut dmax) = (a, 0.0);
+        for (k, p) in pts.iter().enumerate().take(b).skip(a + 1) {
+            let (px, py) = (f64::from(p.0) - ax, f64::from(p.1) - ay);
+            let d = if len == 0.0 {
+                px.hypot(py)
+            } else {
+                (dx * py - dy * px).abs() / len
+            };
+            if d > dmax {
+                dmax = d;
+                far = k;
+            }
+        }
+        if dmax > 0.5 {
+            keep[far] = true;
+            stack.push((a, far));
+            stack.push((far, b));
+        }
+    }
+    pts.iter()
+        .zip(&keep)
+        .filter(|(_, k)| **k)
+        .map(|(p, _)| *p)
+        .collect()
+}
+
+#[cfg(test)]
+mod simplify_tests {
+    use super::simplify_pixels;
+
+    #[test]
+    fn keeps_peaks_and_drops_collinear_points() {
+        // A straight ramp collapses to its ends.
+        let ramp: Vec<(i32, i32)> = (0..100).map(|i| (i, 2 * i)).collect();
+        assert_eq!(simplify_pixels(&ramp), vec![(0, 0), (99, 198)]);
+        // A one-sample spike survives.
+        let mut flat: Vec<(i32, i32)> = (0..100).map(|i| (i, 50)).collect();
+        flat[40].1 = 10;
+        let s = simplify_pixels(&flat);
+        assert!(s.contains(&(40, 10)), "{s:?}");
+        assert_eq!(s.len(), 5);
+        // Duplicates go; a single point stays.
+        assert_eq!(simplify_pixels(&[(3, 3), (3, 3)]), vec![(3, 3)]);
+        assert!(simplify_pixels(&[]).is_empty());
+    }
+}

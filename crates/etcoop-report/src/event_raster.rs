@@ -84,7 +84,14 @@ fn draw(
                 last_col = col;
             }
         }
-        frame::draw_lines(&mut chart, &ticks, colour(i), theme.line.min(2), false)?;
+        frame::draw_lines(
+            &mut chart,
+            &ticks,
+            colour(i),
+            theme.line.min(2),
+            false,
+            theme.vector,
+        )?;
     }
     Ok(())
 }

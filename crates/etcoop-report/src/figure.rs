@@ -37,6 +37,9 @@ pub enum Style {
     /// A marker at each point with a vertical bar from `lo[i]` to `hi[i]` (confidence
     /// intervals), no line between points.
     ErrorBars,
+    /// A vertical stem from 0 to each point, with a marker on top (inter-event times against
+    /// time, impulses).
+    Stems,
 }
 
 /// One data series of a panel. `x` and `y` must have the same length; non-finite points are
@@ -55,6 +58,11 @@ pub struct Series<'a> {
     pub lo: &'a [f64],
     /// Upper ends of the error bars.
     pub hi: &'a [f64],
+    /// Palette index of the colour (default: the series' position in its panel), so that a
+    /// quantity and its reference share a colour (an estimate solid, its truth dashed).
+    pub colour: Option<usize>,
+    /// Drawn with a thinner line (a reference run under the subject's curves).
+    pub thin: bool,
 }
 
 impl<'a> Series<'a> {
@@ -67,6 +75,34 @@ impl<'a> Series<'a> {
             style,
             lo: &[],
             hi: &[],
+            colour: None,
+            thin: false,
+        }
+    }
+
+    /// Sets [`Series::colour`] (a palette index).
+    pub fn colour(mut self, index: usize) -> Self {
+        self.colour = Some(index);
+        self
+    }
+
+    /// Sets [`Series::thin`].
+    pub fn thin(mut self) -> Self {
+        self.thin = true;
+        self
+    }
+
+    /// The palette index of the series at `position` in its panel.
+    fn colour_at(&self, position: usize) -> usize {
+        self.colour.unwrap_or(position)
+    }
+
+    /// Its line width under `theme`.
+    fn width(&self, theme: &Theme) -> u32 {
+        if self.thin {
+            theme.line.saturating_sub(1).max(1)
+        } else {
+            theme.line
         }
     }
 
@@ -85,6 +121,8 @@ impl<'a> Series<'a> {
             style: Style::ErrorBars,
             lo,
             hi,
+            colour: None,
+            thin: false,
         }
     }
 
@@ -111,6 +149,8 @@ pub struct Panel<'a> {
     pub legend: bool,
     /// Fixed x range (default: auto from the data).
     pub x_range: Option<(f64, f64)>,
+    /// Fixed y range (default: auto from the data), e.g. to share an axis with a neighbour.
+    pub y_range: Option<(f64, f64)>,
 }
 
 impl<'a> Panel<'a> {
@@ -128,6 +168,7 @@ impl<'a> Panel<'a> {
             equal_aspect: false,
             legend: true,
             x_range: None,
+            y_range: None,
         }
     }
 
@@ -146,6 +187,12 @@ impl<'a> Panel<'a> {
     /// Sets [`Panel::legend`].
     pub fn legend(mut self, on: bool) -> Self {
         self.legend = on;
+        self
+    }
+
+    /// Sets [`Panel::y_range`] (points outside it are clipped).
+    pub fn y_range(mut self, lo: f64, hi: f64) -> Self {
+        self.y_range = Some((lo, hi));
         self
     }
 
@@ -169,7 +216,29 @@ pub fn figure(
     cols: usize,
     size: (u32, u32),
 ) -> Result<(), ReportError> {
+    figure_weighted(path, title, panels, rows, &vec![1; cols], size)
+}
+
+/// As [`figure`], with columns of unequal width: column `j` gets a share `widths[j] / Σ widths`
+/// of the width (e.g. `[3, 1]`: a time series and a histogram beside it).
+///
+/// Errors: as [`figure`]; also an empty `widths` or one of zero width.
+pub fn figure_weighted(
+    path: &Path,
+    title: &str,
+    panels: &[Panel<'_>],
+    rows: usize,
+    widths: &[u32],
+    size: (u32, u32),
+) -> Result<(), ReportError> {
     check_size(path, size)?;
+    let cols = widths.len();
+    if widths.contains(&0) {
+        return Err(invalid(
+            path,
+            format!("column widths {widths:?}: each must be > 0"),
+        ));
+    }
     if rows == 0 || cols == 0 {
         return Err(invalid(
             path,
@@ -219,7 +288,21 @@ pub fn figure(
     }
     render(path, size, |root, theme| {
         let body = frame::caption(root, title, theme.title)?;
-        for (cell, panel) in body.split_evenly((rows, cols)).iter().zip(panels) {
+        let total: u32 = widths.iter().sum();
+        let mut cells = Vec::with_capacity(rows * cols);
+        for row in body.split_evenly((rows, 1)) {
+            let w = f64::from(row.dim_in_pixel().0);
+            let mut acc = 0;
+            let breaks: Vec<i32> = widths[..cols - 1]
+                .iter()
+                .map(|&k| {
+                    acc += k;
+                    (w * f64::from(acc) / f64::from(total)).round() as i32
+                })
+                .collect();
+            cells.extend(row.split_by_breakpoints(breaks, Vec::<i32>::new()));
+        }
+        for (cell, panel) in cells.iter().zip(panels) {
             draw_panel(cell, panel, theme)?;
         }
         Ok(())
@@ -227,10 +310,10 @@ pub fn figure(
 }
 
 /// Tick counts suited to a plotting rectangle of `(w, h)` px: about one x tick per six
-/// tick-font heights, one y tick per four.
+/// tick-font heights, one y tick per two and a half (at least three).
 pub(crate) fn tick_targets((w, h): (u32, u32), theme: &Theme) -> (usize, usize) {
     let tx = (f64::from(w) / (6.0 * theme.tick)).clamp(2.0, 10.0) as usize;
-    let ty = (f64::from(h) / (4.0 * theme.tick)).clamp(2.0, 8.0) as usize;
+    let ty = (f64::from(h) / (2.5 * theme.tick)).clamp(3.0, 8.0) as usize;
     (tx, ty)
 }
 
@@ -277,7 +360,9 @@ fn prepare(style: Style, runs: &[Vec<Pt>], map: &PixelMap) -> Vec<Vec<Pt>> {
     match style {
         Style::Line | Style::Dashed => runs.iter().map(|r| decimate_line(r, map)).collect(),
         Style::Step => runs.iter().map(|r| decimate_line(&steps(r), map)).collect(),
-        Style::Points | Style::ErrorBars => vec![decimate_points(&runs.concat(), map)],
+        Style::Points | Style::ErrorBars | Style::Stems => {
+            vec![decimate_points(&runs.concat(), map)]
+        }
     }
 }
 
@@ -313,7 +398,14 @@ fn draw_panel(cell: &Area<'_>, panel: &Panel<'_>, theme: &Theme) -> Result<(), F
         .map(|s| series_runs(s, panel.x_range))
         .collect();
     let all = || runs.iter().flatten().flatten();
-    let ranges = finite_range(all().map(|p| p.0)).zip(finite_range(all().map(|p| p.1)));
+    // Stems stand on y = 0: keep it in range.
+    let stem_base = panel
+        .series
+        .iter()
+        .any(|s| s.style == Style::Stems)
+        .then_some(0.0);
+    let ranges =
+        finite_range(all().map(|p| p.0)).zip(finite_range(all().map(|p| p.1).chain(stem_base)));
     let labels = Labels {
         x: &panel.x_label,
         y: &panel.y_label,
@@ -325,19 +417,23 @@ fn draw_panel(cell: &Area<'_>, panel: &Panel<'_>, theme: &Theme) -> Result<(), F
         return frame::no_data(&chart, theme);
     };
     let xr = panel.x_range.unwrap_or(padded(xr, 0.02));
-    let yr = padded(yr, 0.05);
+    let yr = panel.y_range.unwrap_or(padded(yr, 0.05));
     let (mut x, mut y) = panel_axes(&area, xr, yr, panel.equal_aspect, labels, theme)?;
 
     // Legend: inside if a corner is free, else in a strip above the chart.
     let mut legend = Legend::default();
     let mut chart_area = area.clone();
-    if panel.series.len() > 1 && panel.legend {
+    let labelled = panel.series.iter().filter(|s| !s.label.is_empty()).count();
+    if labelled > 1 && panel.legend {
         for (i, s) in panel.series.iter().enumerate() {
-            let c = colour(i);
+            if s.label.is_empty() {
+                continue;
+            }
+            let c = colour(s.colour_at(i));
             let swatch = match s.style {
-                Style::Line | Style::Step => Swatch::Line(c, theme.line),
-                Style::Dashed => Swatch::Dashed(c, theme.line),
-                Style::Points | Style::ErrorBars => Swatch::Marker(c),
+                Style::Line | Style::Step => Swatch::Line(c, s.width(theme)),
+                Style::Dashed => Swatch::Dashed(c, s.width(theme)),
+                Style::Points | Style::ErrorBars | Style::Stems => Swatch::Marker(c),
             };
             legend.push(swatch, &s.label);
         }
@@ -378,7 +474,8 @@ fn draw_series(
     let map = PixelMap::of(chart, x, y);
     // Last to first: the first series ends on top.
     for (i, (s, r)) in panel.series.iter().zip(runs).enumerate().rev() {
-        let c = colour(i);
+        let c = colour(s.colour_at(i));
+        let width = s.width(theme);
         let inside = |v: f64| panel.x_range.is_none_or(|(a, b)| v >= a && v <= b);
         let drawn = if s.style == Style::ErrorBars {
             let pts: Vec<Pt> = (0..s.x.len())
@@ -390,8 +487,25 @@ fn draw_series(
             prepare(s.style, r, &map)
         };
         match s.style {
-            Style::Line | Style::Step => frame::draw_lines(chart, &drawn, c, theme.line, false)?,
-            Style::Dashed => frame::draw_lines(chart, &drawn, c, theme.line, true)?,
+            Style::Line | Style::Step => {
+                frame::draw_lines(chart, &drawn, c, width, false, theme.vector)?
+            }
+            Style::Dashed => frame::draw_lines(chart, &drawn, c, width, true, theme.vector)?,
+            Style::Stems => {
+                let stems: Vec<Vec<Pt>> = drawn
+                    .iter()
+                    .flatten()
+                    .map(|&(px, py)| vec![(px, 0.0), (px, py)])
+                    .collect();
+                frame::draw_lines(chart, &stems, c, width.min(2), false, theme.vector)?;
+                let radius = (theme.line + 1) as i32;
+                chart.draw_series(
+                    drawn
+                        .into_iter()
+                        .flatten()
+                        .map(|p| Circle::new(p, radius, c.filled())),
+                )?;
+            }
             Style::ErrorBars => {
                 let bars: Vec<Vec<Pt>> = (0..s.x.len())
                     .filter(|&k| {
@@ -402,7 +516,7 @@ fn draw_series(
                     })
                     .map(|k| vec![(s.x[k], s.lo[k]), (s.x[k], s.hi[k])])
                     .collect();
-                frame::draw_lines(chart, &bars, c, theme.line, false)?;
+                frame::draw_lines(chart, &bars, c, theme.line, false, theme.vector)?;
                 let radius = (theme.line + 2) as i32;
                 chart.draw_series(
                     drawn

@@ -289,6 +289,7 @@ pub(crate) fn draw_lines(
     colour: RGBColor,
     width: u32,
     dashed: bool,
+    vector: bool,
 ) -> Result<(), Failure> {
     let style = colour.stroke_width(width);
     if dashed {
@@ -297,7 +298,7 @@ pub(crate) fn draw_lines(
             runs.iter()
                 .map(|r| DashedPathElement::new(r.clone(), d, d, style)),
         )?;
-    } else if width <= 1 {
+    } else if width <= 1 || vector {
         chart.draw_series(runs.iter().map(|r| PathElement::new(r.clone(), style)))?;
     } else {
         chart.draw_series(runs.iter().flat_map(|r| {

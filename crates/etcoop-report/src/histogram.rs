@@ -138,7 +138,7 @@ fn draw(
                 outline.push((x0 + bw, n as f64));
             }
             outline.push((edges.1, 0.0));
-            frame::draw_lines(&mut chart, &[outline], c, theme.line, false)?;
+            frame::draw_lines(&mut chart, &[outline], c, theme.line, false, theme.vector)?;
         } else {
             // Thin white gaps between adjacent bars.
             chart.draw_series(

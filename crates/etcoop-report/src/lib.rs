@@ -13,8 +13,10 @@
 //! | [`event_raster`] | one row per label, a tick at each instant (triggering instants of several controllers) |
 //! | [`schedule_plot`] | TrueTime-style schedule: one row per task or link, a trace at three heights (idle / waiting / running) over a time window |
 //! | [`band_plot`] | mean line with a shaded band (mean ± std, min–max over seeds) vs a swept parameter, several [`BandCurve`]s |
-//! | [`scene3d`] | a 3-D scene (arms, object, paths) as an orthographic projection from a [`Camera`] |
+//! | [`scene3d`], [`scene3d_inset`] | a 3-D scene (arms, object, paths) as an orthographic projection from a [`Camera`], with world axes, a scale bar and optionally a magnified inset |
+//! | [`figure_weighted`] | as [`figure`], columns of unequal width (a time series with a histogram beside it) |
 //! | [`markdown_table`] | a pipe table from already formatted cells |
+//! | [`plain_text`] | a label's text with the math markup removed |
 //! | [`fmt_num`] | compact number formatting with `sig` significant digits, scientific when very small/large |
 //!
 //! Every figure function writes one image — SVG when the path ends in `.svg`, PNG otherwise —
@@ -36,6 +38,11 @@
 //!   embedded DejaVu Sans (Bitstream Vera licence, `assets/DejaVuSans-LICENSE.txt`), PNG through
 //!   the `png` crate, SVG through plotters' SVG backend. No fontconfig, no freetype, no system
 //!   library.
+//! * **Math in every label.** Titles, axis descriptions, legends and ticks take a small markup
+//!   (`e_{p_x}`, `F_{I,x}`, `10^{-3}`, `\hat{λ}` or `λ̂`): subscripts and superscripts lowered or
+//!   raised at 70 % size, hats drawn, Greek as Unicode — the same on PNG and SVG.
+//! * **Small SVGs.** A polyline is written with only the vertices that change it at pixel
+//!   resolution (Douglas–Peucker, half a pixel), so an SVG stays a few hundred kB at most.
 //! * **Readable.** Okabe–Ito colour-blind-safe [`PALETTE`] (series `i` → colour `i mod 8`),
 //!   legends when a chart has more than one series (placed in the emptiest corner), font sizes
 //!   tuned for 1200 × 800 px and scaled with the image size.
@@ -67,6 +74,7 @@ mod font;
 mod frame;
 mod histogram;
 mod legend;
+mod markup;
 mod palette;
 mod scene3d;
 mod schedule_plot;
@@ -76,9 +84,10 @@ pub use band_plot::{band_plot, BandCurve};
 pub use bar_chart::bar_chart;
 pub use error::ReportError;
 pub use event_raster::event_raster;
-pub use figure::{figure, Panel, Series, Style};
+pub use figure::{figure, figure_weighted, Panel, Series, Style};
 pub use histogram::histogram;
+pub use markup::plain as plain_text;
 pub use palette::PALETTE;
-pub use scene3d::{scene3d, Camera, Polyline3};
+pub use scene3d::{scene3d, scene3d_inset, Camera, Polyline3};
 pub use schedule_plot::{schedule_plot, Level, ScheduleRow};
 pub use table::{fmt_num, markdown_table};

@@ -113,7 +113,14 @@ fn draw(
     }
     for (i, r) in rows.iter().enumerate() {
         let line = trace((n - 1 - i) as f64, &r.intervals, window);
-        frame::draw_lines(&mut chart, &[line], colour(i), theme.line.min(2), false)?;
+        frame::draw_lines(
+            &mut chart,
+            &[line],
+            colour(i),
+            theme.line.min(2),
+            false,
+            theme.vector,
+        )?;
     }
     Ok(())
 }

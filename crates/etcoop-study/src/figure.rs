@@ -3,7 +3,7 @@
 //! written as PNG and SVG.
 use crate::run::RunResult;
 use crate::Result;
-use etcoop_report::{Panel, ReportError, Series, Style};
+use etcoop_report::{figure_weighted, Panel, ReportError, Series, Style};
 use rayon::prelude::*;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -85,8 +85,8 @@ pub fn path_panel<'a>(
     let label = |c: &str| format!("{}_{} [m]", &c[..1], &c[1..]);
     let mut p = Panel::new(title, label(xy.0), label(xy.1)).equal_aspect(true);
     // Controllers first, so each keeps the colour it has in the error, force and torque panels.
-    for cl in set {
-        p = p.with(Series::line(cl.label.clone(), get(cl, xy.0), get(cl, xy.1)));
+    for (i, cl) in set.iter().enumerate() {
+        p = p.with(run_line(cl, i, get(cl, xy.0), get(cl, xy.1)));
     }
     if let Some(f) = set.first() {
         p = p.with(Series::new(
@@ -111,9 +111,12 @@ pub fn err_panels<'a>(set: &'a [Cols], window: f64, comps: &[(&str, &str)]) -> V
             } else {
                 format!("{name} vs time")
             };
-            let mut p = set.iter().fold(Panel::new(title, "t [s]", *y), |p, cl| {
-                p.with(Series::line(cl.label.clone(), &cl.t, get(cl, c)))
-            });
+            let mut p = set
+                .iter()
+                .enumerate()
+                .fold(Panel::new(title, "t [s]", *y), |p, (i, cl)| {
+                    p.with(run_line(cl, i, &cl.t, get(cl, c)))
+                });
             if zoom {
                 p = p.x_range(window, t_end(set));
             }
@@ -121,6 +124,158 @@ pub fn err_panels<'a>(set: &'a [Cols], window: f64, comps: &[(&str, &str)]) -> V
         }
     }
     ps
+}
+
+/// Whether a run is a time-triggered reference (drawn thin and dashed under the
+/// event-triggered curves, which would otherwise hide it).
+pub fn is_reference(cl: &Cols) -> bool {
+    cl.label.starts_with("TT")
+}
+
+/// The line of run `cl` (the `i`-th of its set, which fixes its colour): solid, or thin and
+/// dashed for a time-triggered reference.
+pub fn run_line<'a>(cl: &Cols, i: usize, x: &'a [f64], y: &'a [f64]) -> Series<'a> {
+    if is_reference(cl) {
+        Series::new(cl.label.clone(), x, y, Style::Dashed)
+            .colour(i)
+            .thin()
+    } else {
+        Series::line(cl.label.clone(), x, y).colour(i)
+    }
+}
+
+/// Held signal (torques) of run `cl`: a step line, thin for a time-triggered reference.
+pub fn run_step<'a>(cl: &Cols, i: usize, x: &'a [f64], y: &'a [f64]) -> Series<'a> {
+    let s = Series::new(cl.label.clone(), x, y, Style::Step).colour(i);
+    if is_reference(cl) {
+        s.thin()
+    } else {
+        s
+    }
+}
+
+/// `b − a` of column `c` of two runs on the same time grid (the shorter length), NaN where
+/// either is missing.
+pub fn difference(a: &Cols, b: &Cols, c: &str) -> Vec<f64> {
+    let (x, y) = (get(a, c), get(b, c));
+    x.iter().zip(y).map(|(p, q)| q - p).collect()
+}
+
+/// Inter-event times of one run prepared for [`inter_event_figure`]: the gaps (s) against the
+/// instant that ends each, and their histogram in whole samples.
+pub struct Gaps {
+    /// Legend label and colour index of the run.
+    pub label: String,
+    /// Palette index.
+    pub colour: usize,
+    /// Number of transmissions.
+    pub events: usize,
+    /// Instant of each event after the first, s.
+    pub t: Vec<f64>,
+    /// The gap that ends there, s.
+    pub gap: Vec<f64>,
+    /// Horizontal histogram outline: counts (x) against gap (y), bins one sample wide
+    /// centred on each whole number of samples.
+    pub hist_n: Vec<f64>,
+    /// Ordinates of the outline, s.
+    pub hist_s: Vec<f64>,
+}
+
+/// The gaps of a run with sample time `dt` (counted as whole samples: a gap of k samples is
+/// `round(gap / dt)`, immune to float noise in the time column).
+pub fn gaps(cl: &Cols, colour: usize, dt: f64) -> Gaps {
+    let ev = events(cl);
+    let t: Vec<f64> = ev.iter().skip(1).copied().collect();
+    let gap: Vec<f64> = ev.windows(2).map(|w| w[1] - w[0]).collect();
+    let mut counts: Vec<u32> = Vec::new();
+    if dt > 0.0 {
+        for g in &gap {
+            let k = (g / dt).round();
+            if k.is_finite() && k >= 1.0 {
+                let k = k as usize;
+                if counts.len() < k {
+                    counts.resize(k, 0);
+                }
+                counts[k - 1] += 1;
+            }
+        }
+    }
+    let (mut hist_n, mut hist_s) = (Vec::new(), Vec::new());
+    if !counts.is_empty() {
+        hist_n.push(0.0);
+        hist_s.push(0.5 * dt);
+        for (i, &c) in counts.iter().enumerate() {
+            let k = (i + 1) as f64;
+            hist_n.extend([f64::from(c), f64::from(c)]);
+            hist_s.extend([(k - 0.5) * dt, (k + 0.5) * dt]);
+        }
+        hist_n.push(0.0);
+        hist_s.push((counts.len() as f64 + 0.5) * dt);
+    }
+    Gaps {
+        label: cl.label.clone(),
+        colour,
+        events: ev.len(),
+        t,
+        gap,
+        hist_n,
+        hist_s,
+    }
+}
+
+/// The sample time of a trace (its first time step; 0 when it has fewer than two rows).
+pub fn sample_time(cl: &Cols) -> f64 {
+    match cl.t.as_slice() {
+        [a, b, ..] => b - a,
+        _ => 0.0,
+    }
+}
+
+/// The inter-event figure the paper draws: one row per run, the inter-event time of every
+/// event as a stem at its instant (left, wide) and the histogram of the gaps in whole samples
+/// beside it on the same axis (right). Written as `<dir>/<stem>.{png,svg}`.
+pub fn inter_event_figure(dir: &Path, stem: &str, title: &str, rows: &[Gaps]) -> Result<()> {
+    if rows.is_empty() {
+        return Ok(());
+    }
+    let top = rows
+        .iter()
+        .flat_map(|g| g.gap.iter().chain(&g.hist_s))
+        .copied()
+        .filter(|v| v.is_finite())
+        .fold(0.0, f64::max)
+        .max(1e-3)
+        * 1.05;
+    let mut ps = Vec::new();
+    for g in rows {
+        let n = g.events;
+        let mean = if g.gap.is_empty() {
+            f64::NAN
+        } else {
+            g.gap.iter().sum::<f64>() / g.gap.len() as f64
+        };
+        let caption = if mean.is_finite() {
+            format!("{}: N = {n}, mean {:.3} s", g.label, mean)
+        } else {
+            format!("{}: N = {n}", g.label)
+        };
+        ps.push(
+            Panel::new(caption, "t [s]", "τ_k [s]")
+                .with(Series::new(g.label.clone(), &g.t, &g.gap, Style::Stems).colour(g.colour))
+                .y_range(0.0, top)
+                .legend(false),
+        );
+        ps.push(
+            Panel::new("histogram", "count", "τ_k [s]")
+                .with(Series::line(g.label.clone(), &g.hist_n, &g.hist_s).colour(g.colour))
+                .y_range(0.0, top)
+                .legend(false),
+        );
+    }
+    let height = (260 * rows.len() as u32 + 120).clamp(480, 1600);
+    both(dir, stem, |f| {
+        figure_weighted(f, title, &ps, rows.len(), &[3, 1], (1500, height))
+    })
 }
 
 /// One figure to draw (into a directory fixed when the job was made).

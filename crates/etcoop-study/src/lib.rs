@@ -10,6 +10,7 @@
 //! paper-3d`, the 3-D validation on the exact plant and on rapier).
 pub mod claim;
 pub mod figure;
+pub mod html;
 pub mod paper;
 pub mod paper3d;
 pub mod run;

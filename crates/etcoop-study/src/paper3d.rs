@@ -11,13 +11,14 @@
 //! issue's targets, the paper's figures (on rapier, the V-REP analogue), both engines' internal
 //! wrenches and whether adaptation helps. Nothing in a verdict is fixed but its bound.
 use crate::claim::{evaluate_all, Check, Claim, Cond, Quantity};
-use crate::figure::{both, cols_of, draw_all, err_panels, events, get, inter_event, t_end, Cols};
+use crate::figure::{
+    both, cols_of, difference, draw_all, err_panels, events, gaps, get, inter_event_figure,
+    is_reference, run_line, sample_time, t_end, Cols,
+};
 use crate::run::{Keep, RunDef, RunResult};
 use crate::table::{claims_table, finished, run_table, status, Column};
 use crate::{Result, Study};
-use etcoop_report::{
-    bar_chart, event_raster, figure, fmt_num, histogram, markdown_table, Panel, Series,
-};
+use etcoop_report::{bar_chart, event_raster, figure, fmt_num, markdown_table, Panel, Series};
 use etcoop_sim::trace::Trace;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -769,11 +770,39 @@ fn traces(o: &Study3d, names: &[&str]) -> Vec<Cols> {
 }
 
 const ERRORS: [(&str, &str); 4] = [
-    ("epx", "e_px [mm]"),
-    ("epz", "e_pz [mm]"),
+    ("epx", "e_{p_x} [mm]"),
+    ("epz", "e_{p_z} [mm]"),
     ("ephi", "e_φ [mrad]"),
     ("eroll", "e_ϱ [mrad]"),
 ];
+
+/// The panels of `rapier − exact` for each component of `comps` (the two engines' curves lie on
+/// top of each other at the scale of the errors; their difference shows how far apart they
+/// are). `set[0]` is the exact run, `set[1]` the rapier one; `diffs` holds the differences.
+fn engine_difference_panels<'a>(
+    set: &'a [Cols],
+    diffs: &'a [Vec<f64>],
+    comps: &[(&str, &str)],
+) -> Vec<Panel<'a>> {
+    let (Some(a), Some(_)) = (set.first(), set.get(1)) else {
+        return Vec::new();
+    };
+    comps
+        .iter()
+        .zip(diffs)
+        .map(|((_, y), d)| {
+            let name = &y[..y.find(' ').unwrap_or(y.len())];
+            let unit = &y[y.find(' ').unwrap_or(y.len())..];
+            Panel::new(
+                format!("rapier − exact: {name}"),
+                "t [s]",
+                format!("Δ{name}{unit}"),
+            )
+            .with(Series::line("rapier − exact", &a.t, d).colour(1))
+            .legend(false)
+        })
+        .collect()
+}
 
 fn figures(o: &Study3d, dir: &Path, tick: &(dyn Fn() + Sync)) -> Result<()> {
     let main = traces(o, &["proposed", "rapier", "tt"]);
@@ -822,30 +851,68 @@ fn figures(o: &Study3d, dir: &Path, tick: &(dyn Fn() + Sync)) -> Result<()> {
             )
         }));
     }
-    // Fig. 19: the path in the x–z plane.
+    // Fig. 19: the path in the x–z plane, and how far the engines' paths are apart.
     jobs.push(Box::new(move || {
-        let p = crate::figure::path_panel(main, "", ("px", "pz"), ("pxd", "pzd"));
+        let mut ps = vec![crate::figure::path_panel(
+            main,
+            "x–z plane",
+            ("px", "pz"),
+            ("pxd", "pzd"),
+        )];
+        let apart: Vec<Vec<f64>> = match (main.first(), main.get(1)) {
+            (Some(a), Some(b)) => ["px", "pz"]
+                .iter()
+                .map(|c| difference(a, b, c).iter().map(|d| d * 1e3).collect())
+                .collect(),
+            _ => Vec::new(),
+        };
+        if let (Some(a), [dx, dz]) = (main.first(), apart.as_slice()) {
+            ps.push(
+                Panel::new(
+                    "rapier − exact (the paths coincide at the left's scale)",
+                    "t [s]",
+                    "Δp [mm]",
+                )
+                .with(Series::line("Δp_x", &a.t, dx).colour(0))
+                .with(Series::line("Δp_z", &a.t, dz).colour(2)),
+            );
+        }
+        let cols = ps.len();
         both(dir, "path", |f| {
             figure(
                 f,
-                "Object path vs desired (x–z plane), exact plant and rapier",
-                std::slice::from_ref(&p),
+                "Object path vs desired, exact plant, rapier and TT",
+                &ps,
                 1,
-                1,
-                (1200, 1000),
+                cols,
+                (1100 * cols as u32, 1000),
             )
         })
     }));
-    // Fig. 20: the errors, whole run and after the transient.
+    // Fig. 20: the errors, whole run and after the transient, and rapier − exact.
     jobs.push(Box::new(move || {
+        let diffs: Vec<Vec<f64>> = match (main.first(), main.get(1)) {
+            (Some(a), Some(b)) => ERRORS.iter().map(|(c, _)| difference(a, b, c)).collect(),
+            _ => Vec::new(),
+        };
+        let errs = err_panels(main, window, &ERRORS);
+        let d = engine_difference_panels(main, &diffs, &ERRORS);
+        let cols = if d.is_empty() { 2 } else { 3 };
+        let mut ps = Vec::new();
+        for (k, pair) in errs.chunks(2).enumerate() {
+            ps.extend(pair.iter().cloned());
+            if let Some(p) = d.get(k) {
+                ps.push(p.clone());
+            }
+        }
         both(dir, "errors", |f| {
             figure(
                 f,
-                "Tracking errors (p_x, p_z, φ) and the roll ϱ (right: after the transient)",
-                &err_panels(main, window, &ERRORS),
+                "Tracking errors e_{p_x}, e_{p_z}, e_φ and the roll e_ϱ (middle: after the transient; right: rapier − exact)",
+                &ps,
                 4,
-                2,
-                (1600, 1500),
+                cols,
+                (800 * cols as u32, 1800),
             )
         })
     }));
@@ -861,26 +928,20 @@ fn figures(o: &Study3d, dir: &Path, tick: &(dyn Fn() + Sync)) -> Result<()> {
             )
         })
     }));
-    // Inter-event times and triggering instants.
+    // Inter-event times (stems against time, histogram beside) and triggering instants.
     jobs.push(Box::new(move || {
-        let iets: Vec<(String, Vec<f64>)> = et
+        let rows: Vec<_> = et
             .iter()
-            .map(|c| (c.label.clone(), inter_event(c)))
+            .enumerate()
+            .filter(|(_, c)| !is_reference(c))
+            .map(|(i, c)| gaps(c, i, sample_time(c)))
             .collect();
-        let sets: Vec<(String, &[f64])> = iets
-            .iter()
-            .map(|(l, v)| (l.clone(), v.as_slice()))
-            .collect();
-        both(dir, "inter_event", |f| {
-            histogram(
-                f,
-                "Inter-event times of the event-triggered runs",
-                "inter-event time [s]",
-                &sets,
-                20,
-                (1200, 800),
-            )
-        })?;
+        inter_event_figure(
+            dir,
+            "inter_event",
+            "Inter-event times τ_k of the event-triggered runs",
+            &rows,
+        )?;
         let ev: Vec<(String, Vec<f64>)> = et.iter().map(|c| (c.label.clone(), events(c))).collect();
         let rows: Vec<(String, &[f64])> = ev
             .iter()
@@ -910,14 +971,14 @@ fn figures(o: &Study3d, dir: &Path, tick: &(dyn Fn() + Sync)) -> Result<()> {
         };
         let n = vec![
             ("N".to_string(), m(&|m| m.transmissions as f64)),
-            ("N_TT".to_string(), m(&|m| m.transmissions_tt as f64)),
+            ("N_{TT}".to_string(), m(&|m| m.transmissions_tt as f64)),
         ];
         let bw = vec![("kbit/s".to_string(), m(&|m| m.bits_per_second / 1e3))];
         both(dir, "transmissions", |f| {
             bar_chart(
                 f,
-                "Transmissions N against time-triggered N_TT",
-                "N",
+                "Transmissions N against time-triggered N_{TT}",
+                "N [transmissions]",
                 &cats,
                 &n,
                 false,
@@ -940,19 +1001,21 @@ fn figures(o: &Study3d, dir: &Path, tick: &(dyn Fn() + Sync)) -> Result<()> {
     jobs.push(Box::new(move || {
         let mut ps: Vec<Panel> = Vec::new();
         for (c, y) in [
-            ("FI1_x", "F_I,x [N]"),
-            ("FI1_y", "F_I,y [N]"),
-            ("FI1_z", "F_I,z [N]"),
-            ("FI1_mx", "M_I,x [N m]"),
-            ("FI1_my", "M_I,y [N m]"),
-            ("FI1_mz", "M_I,z [N m]"),
+            ("FI1_x", "F_{I,x} [N]"),
+            ("FI1_y", "F_{I,y} [N]"),
+            ("FI1_z", "F_{I,z} [N]"),
+            ("FI1_mx", "M_{I,x} [N m]"),
+            ("FI1_my", "M_{I,y} [N m]"),
+            ("FI1_mz", "M_{I,z} [N m]"),
         ] {
             let first = ps.is_empty();
             ps.push(
                 main.iter()
-                    .fold(Panel::new(format!("arm 1: {y}"), "t [s]", y), |p, cl| {
-                        p.with(Series::line(cl.label.clone(), &cl.t, get(cl, c)))
-                    })
+                    .enumerate()
+                    .fold(
+                        Panel::new(format!("arm 1: {y}"), "t [s]", y),
+                        |p, (i, cl)| p.with(run_line(cl, i, &cl.t, get(cl, c))),
+                    )
                     .legend(first),
             );
         }

@@ -1,12 +1,13 @@
 //! `scene.png` of a spatial run (the analogue of the paper's Fig. 18, V-REP scene): an
 //! orthographic view of the arms' skeletons at t = 0 and at three later instants, the object's
-//! box at the same instants, the desired path (dashed), the object's path and the object's
-//! centre at every transmission (markers). Drawn from the trace and the system only.
+//! box at the same instants, the desired path (dashed), the path of the object's centre and the
+//! centre at every transmission (markers), world axes and a scale bar, and an inset with the
+//! paths magnified (a few cm beside arms of a metre). Drawn from the trace and the system only.
 use crate::{Result, StudyError};
 use etcoop_model::spatial::scene::arm_skeleton;
 use etcoop_model::spatial::se3::quat_to_rotation;
 use etcoop_model::spatial::SpatialSystem;
-use etcoop_report::{scene3d, Camera, Polyline3};
+use etcoop_report::{scene3d_inset, Camera, Polyline3};
 use etcoop_sim::trace::Trace;
 use std::path::Path;
 
@@ -120,11 +121,16 @@ pub fn plot_scene(trace: &Trace, sys: &SpatialSystem, title: &str, path: &Path) 
         items.push(Polyline3::new(format!("arm {}", a + 1), pts, a, 3).with_markers());
     }
     items.push(Polyline3::new("object (t = 0, T/3, 2T/3, T)", &boxes, 3, 1));
+    // The paths are a few cm across beside arms of a metre: shown again magnified in the inset.
+    let mut inset = Vec::new();
     if !desired.is_empty() {
-        items.push(Polyline3::new("desired path", &desired, 6, 1).dashed());
+        inset.push(items.len());
+        items.push(Polyline3::new("desired path", &desired, 6, 2).dashed());
     }
-    items.push(Polyline3::new("object path", &travelled, 3, 1));
+    inset.push(items.len());
+    items.push(Polyline3::new("object's centre", &travelled, 5, 2));
     if !events.is_empty() {
+        inset.push(items.len());
         items.push(Polyline3::new("transmissions", &events, 4, 1).with_markers());
     }
     let camera = Camera {
@@ -137,6 +143,14 @@ pub fn plot_scene(trace: &Trace, sys: &SpatialSystem, title: &str, path: &Path) 
                 .fold(f64::INFINITY, f64::min),
         ),
     };
-    scene3d(path, title, &items, camera, (1400, 900))?;
+    scene3d_inset(
+        path,
+        title,
+        &items,
+        camera,
+        (1400, 1100),
+        &inset,
+        "object's centre, magnified",
+    )?;
     Ok(())
 }

@@ -45,13 +45,38 @@ fn columns(trace: &Trace, pred: impl Fn(&str) -> bool) -> Vec<(String, Vec<f64>)
         .collect()
 }
 
-/// Pretty label for a column name: `q1_2` → `q1,2`, `F2_x` → `F2,x`, `FI1_m` → `FI1,μ`.
+/// A column name as math (etcoop-report's markup: `_{…}` is a subscript): `q1_2` → `q_{1,2}`,
+/// `tau1_2` → `τ_{1,2}`, `F2_x` → `F_{2,x}`, `FI1_m` → `F_{I1,μ}`, `quat_w` → `q_w`,
+/// `wx` → `ω_x`.
 fn label(name: &str) -> String {
-    match name.split_once('_') {
-        Some((head, "m")) => format!("{head},μ"),
-        Some((head, tail)) => format!("{head},{tail}"),
-        None => name.to_string(),
+    if let Some(c) = name.strip_prefix("quat_") {
+        return format!("q_{c}");
     }
+    if let Some(c) = name
+        .strip_prefix('w')
+        .filter(|c| matches!(*c, "x" | "y" | "z"))
+    {
+        return format!("ω_{c}");
+    }
+    let Some((head, tail)) = name.split_once('_') else {
+        return name.to_string();
+    };
+    let tail = if tail == "m" { "μ" } else { tail };
+    let (letter, arm) = if let Some(arm) = head.strip_prefix("tau") {
+        ("τ", arm.to_string())
+    } else if let Some(arm) = head.strip_prefix("FI") {
+        ("F", format!("I{arm}"))
+    } else {
+        let split = head
+            .find(|c: char| c.is_ascii_digit())
+            .unwrap_or(head.len());
+        return if split == head.len() {
+            format!("{head}_{{{tail}}}")
+        } else {
+            format!("{}_{{{},{tail}}}", &head[..split], &head[split..])
+        };
+    };
+    format!("{letter}_{{{arm},{tail}}}")
 }
 
 /// A panel of time series, one per column.

@@ -7,16 +7,17 @@
 use super::runs::RunResult;
 use super::Comparison;
 use crate::figure::{
-    applied, both, cols_of, err_panels, events, get, path_panel, t_end, Cols, Job,
+    applied, both, cols_of, err_panels, events, gaps, get, inter_event_figure, is_reference,
+    path_panel, run_line, run_step, sample_time, t_end, Cols, Job,
 };
-use etcoop_report::{bar_chart, event_raster, figure, histogram, Panel, Series, Style};
+use etcoop_report::{bar_chart, event_raster, figure, Panel, Series, Style};
 use etcoop_sim::metrics::Metrics;
 use std::path::Path;
 
 /// The paper's error components: trace column, axis label.
 const ERRORS: [(&str, &str); 3] = [
-    ("epx", "e_px [mm]"),
-    ("epz", "e_pz [mm]"),
+    ("epx", "e_{p_x} [mm]"),
+    ("epz", "e_{p_z} [mm]"),
     ("ephi", "e_φ [mrad]"),
 ];
 
@@ -89,14 +90,20 @@ fn case_jobs<'a>(window: f64, data: &'a Data, out: &'a Path, jobs: &mut Vec<Job<
         jobs.push(Box::new(move || {
             let mut ps = Vec::new();
             for a in 1..=2 {
-                for (s, y) in [("x", "F_I,x [N]"), ("z", "F_I,z [N]"), ("m", "F_I,μ [N m]")] {
+                for (s, y) in [
+                    ("x", "F_{I,x} [N]"),
+                    ("z", "F_{I,z} [N]"),
+                    ("m", "F_{I,μ} [N m]"),
+                ] {
                     let n = format!("FI{a}_{s}");
                     let first = ps.is_empty();
                     ps.push(
                         set.iter()
-                            .fold(Panel::new(format!("arm {a}: {y}"), "t [s]", y), |p, cl| {
-                                p.with(Series::line(cl.label.clone(), &cl.t, get(cl, &n)))
-                            })
+                            .enumerate()
+                            .fold(
+                                Panel::new(format!("arm {a}: {y}"), "t [s]", y),
+                                |p, (i, cl)| p.with(run_line(cl, i, &cl.t, get(cl, &n))),
+                            )
                             .legend(first),
                     );
                 }
@@ -120,16 +127,14 @@ fn case_jobs<'a>(window: f64, data: &'a Data, out: &'a Path, jobs: &mut Vec<Job<
                     let first = ps.is_empty();
                     ps.push(
                         set.iter()
+                            .enumerate()
                             .fold(
-                                Panel::new(format!("arm {a}, joint {j}"), "t [s]", "τ [N m]"),
-                                |p, cl| {
-                                    p.with(Series::new(
-                                        cl.label.clone(),
-                                        &cl.t,
-                                        get(cl, &n),
-                                        Style::Step,
-                                    ))
-                                },
+                                Panel::new(
+                                    format!("arm {a}, joint {j}"),
+                                    "t [s]",
+                                    format!("τ_{{{a},{j}}} [N m]"),
+                                ),
+                                |p, (i, cl)| p.with(run_step(cl, i, &cl.t, get(cl, &n))),
                             )
                             .legend(first),
                     );
@@ -147,30 +152,18 @@ fn case_jobs<'a>(window: f64, data: &'a Data, out: &'a Path, jobs: &mut Vec<Job<
             })
         }));
         jobs.push(Box::new(move || {
-            let iets: Vec<(String, Vec<f64>)> = set
+            let rows: Vec<_> = set
                 .iter()
-                .filter(|cl| !cl.label.starts_with("TT"))
-                .map(|cl| {
-                    (
-                        cl.label.clone(),
-                        events(cl).windows(2).map(|w| w[1] - w[0]).collect(),
-                    )
-                })
+                .enumerate()
+                .filter(|(_, cl)| !is_reference(cl))
+                .map(|(i, cl)| gaps(cl, i, sample_time(cl)))
                 .collect();
-            let sets: Vec<(String, &[f64])> = iets
-                .iter()
-                .map(|(l, v)| (l.clone(), v.as_slice()))
-                .collect();
-            both(out, &format!("case{id}_inter_event"), |f| {
-                histogram(
-                    f,
-                    &format!("Case {id}: inter-event times (event-triggered runs)"),
-                    "inter-event time [s]",
-                    &sets,
-                    20,
-                    (1200, 800),
-                )
-            })
+            inter_event_figure(
+                out,
+                &format!("case{id}_inter_event"),
+                &format!("Case {id}: inter-event times τ_k of the event-triggered runs"),
+                &rows,
+            )
         }));
         jobs.push(Box::new(move || {
             let ev: Vec<(String, Vec<f64>)> = set
@@ -266,8 +259,8 @@ fn bar_jobs<'a>(c: &'a Comparison, out: &'a Path, jobs: &mut Vec<Job<'a>>) {
             .collect()
     };
     let iav_e: Vec<(String, Vec<f64>)> = vec![
-        ("e_px [mm·s]".into(), m(&|m| m.iav_error[0] * 1e3)),
-        ("e_pz [mm·s]".into(), m(&|m| m.iav_error[1] * 1e3)),
+        ("e_{p_x} [mm·s]".into(), m(&|m| m.iav_error[0] * 1e3)),
+        ("e_{p_z} [mm·s]".into(), m(&|m| m.iav_error[1] * 1e3)),
         ("e_φ [mrad·s]".into(), m(&|m| m.iav_error[2] * 1e3)),
     ];
     let nj = bars
@@ -279,7 +272,7 @@ fn bar_jobs<'a>(c: &'a Comparison, out: &'a Path, jobs: &mut Vec<Job<'a>>) {
     let iav_t: Vec<(String, Vec<f64>)> = (0..nj)
         .map(|j| {
             (
-                format!("τ{},{}", j / 3 + 1, j % 3 + 1),
+                format!("τ_{{{},{}}}", j / 3 + 1, j % 3 + 1),
                 m(&|m| m.iav_torque.get(j).copied().unwrap_or(0.0)),
             )
         })
@@ -313,7 +306,7 @@ fn bar_jobs<'a>(c: &'a Comparison, out: &'a Path, jobs: &mut Vec<Job<'a>>) {
             bar_chart(
                 f,
                 "Transmissions N (TT: 628)",
-                "N",
+                "N [transmissions]",
                 &cats,
                 &n,
                 false,
@@ -367,8 +360,8 @@ fn sweep_jobs<'a>(c: &'a Comparison, out: &'a Path, jobs: &mut Vec<Job<'a>>) {
                 "packet-drop probability p",
                 "[mm], [mrad]",
             )
-            .with(Series::new("e_px [mm]", &x, &ex, Style::Points))
-            .with(Series::new("e_pz [mm]", &x, &ez, Style::Points))
+            .with(Series::new("e_{p_x} [mm]", &x, &ex, Style::Points))
+            .with(Series::new("e_{p_z} [mm]", &x, &ez, Style::Points))
             .with(Series::new("e_φ [mrad]", &x, &ef, Style::Points))
             .with(Series::new(
                 "stability bound",
@@ -408,8 +401,8 @@ fn sweep_jobs<'a>(c: &'a Comparison, out: &'a Path, jobs: &mut Vec<Job<'a>>) {
             "one-way delay on both links [ms]",
             "[mm], [mrad]",
         )
-        .with(Series::new("e_px [mm]", &x, &ex, Style::Points))
-        .with(Series::new("e_pz [mm]", &x, &ez, Style::Points))
+        .with(Series::new("e_{p_x} [mm]", &x, &ex, Style::Points))
+        .with(Series::new("e_{p_z} [mm]", &x, &ez, Style::Points))
         .with(Series::new("e_φ [mrad]", &x, &ef, Style::Points))
         .with(Series::new("bound", &bx, &by, Style::Dashed));
         both(out, "delay_sweep", |f| {
@@ -441,10 +434,11 @@ fn sweep_jobs<'a>(c: &'a Comparison, out: &'a Path, jobs: &mut Vec<Job<'a>>) {
             .collect();
         let mut a = Panel::new(
             "whole run (the 5 cm start dominates; one marker per threshold setting)",
-            "transmissions N",
-            "IAV_Σ [mm·s + mrad·s]",
+            "transmissions N [count]",
+            "IAV_Σ [mm·s]",
         );
-        let mut b = Panel::new("after 2 s", "transmissions N", "IAV_Σ after 2 s").legend(false);
+        let mut b = Panel::new("after 2 s", "transmissions N [count]", "IAV_Σ after 2 s [mm·s]")
+            .legend(false);
         for (l, n, i, j) in &curves {
             a = a.with(Series::new(l.clone(), n, i, Style::Points));
             b = b.with(Series::new(l.clone(), n, j, Style::Points));
@@ -452,7 +446,7 @@ fn sweep_jobs<'a>(c: &'a Comparison, out: &'a Path, jobs: &mut Vec<Job<'a>>) {
         both(out, "pareto", |f| {
             figure(
                 f,
-                "Transmissions vs accuracy: each controller's trigger threshold swept",
+                "Transmissions vs accuracy, IAV_Σ = IAV(e_{p_x}) + IAV(e_{p_z}) + w·IAV(e_φ), w = 1 mm/mrad",
                 &[a.clone(), b.clone()],
                 1,
                 2,
@@ -466,9 +460,9 @@ fn sweep_jobs<'a>(c: &'a Comparison, out: &'a Path, jobs: &mut Vec<Job<'a>>) {
         };
         let t = &id.t;
         let a = Panel::new(
-            "scaled parameter error: identifiable directions vs the rest",
+            "scaled error: identifiable directions vs the rest",
             "t [s]",
-            "‖error‖",
+            "‖Γ^{-1/2}(Λ̂ − Λ)‖ [–]",
         )
         .with(Series::line(
             format!("identifiable ({} directions)", id.rank),
@@ -480,21 +474,22 @@ fn sweep_jobs<'a>(c: &'a Comparison, out: &'a Path, jobs: &mut Vec<Job<'a>>) {
             t,
             &id.series_rest,
         ));
+        // The truth of each estimate as a series on the estimate's time grid (a constant: the
+        // plant's parameter); a time-varying truth would be drawn the same way.
         let truth_lines: Vec<(String, Vec<f64>)> = id
             .tracks
             .iter()
             .map(|tr| (tr.name.clone(), vec![tr.truth; t.len()]))
             .collect();
+        // Each estimate solid and its truth dashed in the same colour; one legend entry each.
         let panel_of = |title: &str, y: &str, names: &[&str]| {
             let mut p = Panel::new(title, "t [s]", y);
-            for n in names {
+            for (k, n) in names.iter().enumerate() {
                 if let Some(tr) = id.tracks.iter().find(|tr| tr.name == *n) {
-                    p = p.with(Series::line(format!("{n} (estimate)"), t, &tr.series));
+                    p = p.with(Series::line(param_math(n, true), t, &tr.series).colour(k));
                 }
-            }
-            for n in names {
-                if let Some((l, v)) = truth_lines.iter().find(|(l, _)| l == n) {
-                    p = p.with(Series::new(format!("{l} (truth)"), t, v, Style::Dashed));
+                if let Some((_, v)) = truth_lines.iter().find(|(l, _)| l == n) {
+                    p = p.with(Series::new("", t, v, Style::Dashed).colour(k));
                 }
             }
             p
@@ -504,11 +499,11 @@ fn sweep_jobs<'a>(c: &'a Comparison, out: &'a Path, jobs: &mut Vec<Job<'a>>) {
             panel_of("payload", "m_o [kg], I_o [kg m²]", &["m_o", "I_o"]),
             panel_of(
                 "arm 1 link masses (trade with the biases)",
-                "[kg]",
+                "m_{1,j} [kg]",
                 &["m1_1", "m1_2", "m1_3"],
             ),
             panel_of(
-                "friction fc1_1, harmonic cos1_1_2, bias1_1",
+                "friction, harmonic, bias (arm 1, joint 1)",
                 "[N m]",
                 &["fc1_1", "cos1_1_2", "bias1_1"],
             ),
@@ -516,7 +511,7 @@ fn sweep_jobs<'a>(c: &'a Comparison, out: &'a Path, jobs: &mut Vec<Job<'a>>) {
         both(out, "lambda_hat", |f| {
             figure(
                 f,
-                "Parameter estimates of the proposed law vs truth",
+                "Parameter estimates Λ̂ of the proposed law (solid) and their truth Λ (dashed, same colour)",
                 &ps,
                 2,
                 2,
@@ -524,6 +519,33 @@ fn sweep_jobs<'a>(c: &'a Comparison, out: &'a Path, jobs: &mut Vec<Job<'a>>) {
             )
         })
     }));
+}
+
+/// A parameter name of the regressor (`m_o`, `m1_2`, `fc1_1`, `cos1_1_2`, `bias1_1`) as math:
+/// one letter (`f` Coulomb friction, `c` a harmonic's cosine coefficient, `b` a bias), the
+/// indices as a subscript, a hat for an estimate: `\hat{m}_{1,2}`, `\hat{f}_{c,1,1}`.
+fn param_math(name: &str, estimate: bool) -> String {
+    let split = name
+        .find(|c: char| c.is_ascii_digit() || c == '_')
+        .unwrap_or(name.len());
+    let (stem, idx) = name.split_at(split);
+    let idx = idx.trim_start_matches('_').replace('_', ",");
+    let (letter, idx) = match stem {
+        "fc" => ("f".to_string(), format!("c,{idx}")),
+        "cos" => ("c".to_string(), idx),
+        "bias" => ("b".to_string(), idx),
+        other => (other.to_string(), idx),
+    };
+    let letter = if estimate {
+        format!("\\hat{{{letter}}}")
+    } else {
+        letter
+    };
+    if idx.is_empty() {
+        letter
+    } else {
+        format!("{letter}_{{{idx}}}")
+    }
 }
 
 /// Every figure job, writing into `out`.

@@ -4,7 +4,8 @@
 //! comparison ([`etcoop_study::paper::PaperStudy`]).
 //!
 //! This file only writes: the runs' `trace.csv` / `summary.json`, `comparison.json`,
-//! `comparison.md`, the figures (drawn into a staging directory, then renamed into place) and
+//! `comparison.md`, the figures (drawn into a staging directory, then renamed into place),
+//! `report.html` (the report and the figures in one self-contained page) and
 //! `timing.json` (the wall time, the only output that is not deterministic).
 use crate::{note, out};
 use anyhow::Result;
@@ -44,7 +45,8 @@ pub fn write_outputs<S: Study>(
         &out.join("comparison.json"),
         serde_json::to_string_pretty(c)? + "\n",
     )?;
-    out::write(&out.join("comparison.md"), study.markdown(c))?;
+    let markdown = study.markdown(c);
+    out::write(&out.join("comparison.md"), &markdown)?;
     // Figures are drawn into a staging directory, then each is renamed into place.
     let stage = out.join(format!(".figures.tmp-{}", std::process::id()));
     out::create_dir(&stage)?;
@@ -52,10 +54,27 @@ pub fn write_outputs<S: Study>(
         .figures(c, &stage, &|| progress.inc(1))
         .map_err(anyhow::Error::from);
     let moved = drawn.and_then(|_| {
+        let mut names = Vec::new();
         for e in std::fs::read_dir(&stage).map_err(|e| output_error(&stage, e))? {
             let e = e.map_err(|e| output_error(&stage, e))?;
-            let to = out.join(e.file_name());
-            std::fs::rename(e.path(), &to).map_err(|e| output_error(&to, e))?;
+            names.push(e.file_name().to_string_lossy().into_owned());
+        }
+        // report.html embeds the figures just drawn (read from the staging directory, so that
+        // no figure of an earlier comparison in `out` ends up in it).
+        let mut figures = Vec::new();
+        for name in etcoop_study::html::figure_names(names.clone()) {
+            let p = stage.join(&name);
+            let bytes = std::fs::read(&p).map_err(|e| output_error(&p, e))?;
+            figures.push(etcoop_study::html::Figure { name, bytes });
+        }
+        let title = format!("etcoop compare {}", study.name());
+        out::write(
+            &out.join("report.html"),
+            etcoop_study::html::report(&title, &markdown, &figures),
+        )?;
+        for name in names {
+            let (from, to) = (stage.join(&name), out.join(&name));
+            std::fs::rename(&from, &to).map_err(|e| output_error(&to, e))?;
         }
         Ok(())
     });
