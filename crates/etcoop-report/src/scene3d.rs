@@ -111,6 +111,9 @@ pub fn scene3d(
     scene3d_inset(path, title, items, camera, size, &[], "")
 }
 
+/// A projection from world coordinates to pixels.
+type ToPixel<'a> = dyn Fn(&[f64; 3]) -> (i32, i32) + 'a;
+
 /// Share of the image height given to an inset (a band across the bottom).
 const INSET_SHARE: f64 = 0.42;
 
@@ -362,7 +365,7 @@ fn draw_inset(
     inset: &[usize],
     inset_title: &str,
     camera: &Camera,
-    main: (&dyn Fn(&[f64; 3]) -> (i32, i32), f64),
+    main: (&ToPixel<'_>, f64),
     theme: &Theme,
 ) -> Result<(), Failure> {
     let (w, h) = root.dim_in_pixel();

@@ -512,3 +512,86 @@ fn scene3d_lines_markers_and_awkward() {
     );
     expect_invalid(scene3d(&p, "", &[], cam, (800, 600)), &p);
 }
+
+/// Math markup: a label with sub-/superscripts and a hat is drawn as separate runs (SVG: one
+/// `<text>` per run at a smaller size, the markup characters gone), the PNG differs from the
+/// same label written plainly, and the same input gives the same bytes.
+#[test]
+fn math_markup_in_labels_on_both_backends() {
+    let dir = scratch("markup");
+    let d = data(200);
+    let marked = |label: &'static str| {
+        vec![Panel::new(format!("{label} vs t"), "t [s]", label)
+            .with(Series::line("\\hat{λ}_1", &d.t, &d.a))
+            .with(Series::new("λ_1", &d.t, &d.b, Style::Dashed).colour(0))]
+    };
+    for (stem, label) in [("marked", "e_{p_x} [mm]"), ("plain", "epx [mm]")] {
+        for ext in ["svg", "png"] {
+            let p = dir.join(format!("{stem}.{ext}"));
+            figure(&p, "F_{I,x} and 10^{-3}", &marked(label), 1, 1, (800, 500)).unwrap();
+        }
+    }
+    let svg = std::fs::read_to_string(dir.join("marked.svg")).unwrap();
+    for gone in ["e_{p_x}", "F_{I,x}", "10^{-3}", "\\hat"] {
+        assert!(!svg.contains(gone), "markup `{gone}` left in the SVG");
+    }
+    assert!(svg.contains(">I,x\n</text>"), "the subscript run");
+    assert!(svg.contains(">-3\n</text>"), "the superscript run");
+    assert!(
+        svg.contains("font-family=\"DejaVu Sans"),
+        "a family viewers know"
+    );
+    let sizes: Vec<f64> = svg
+        .split("font-size=\"")
+        .skip(1)
+        .filter_map(|s| s.split('"').next()?.parse().ok())
+        .collect();
+    let (lo, hi) = sizes
+        .iter()
+        .fold((f64::MAX, 0.0f64), |(a, b), &s| (a.min(s), b.max(s)));
+    assert!(lo < 0.75 * hi, "scripts are smaller: {sizes:?}");
+    png_size(&dir.join("marked.png"));
+    assert!(
+        std::fs::read(dir.join("marked.png")).unwrap()
+            != std::fs::read(dir.join("plain.png")).unwrap()
+    );
+    let again = dir.join("again.png");
+    figure(
+        &again,
+        "F_{I,x} and 10^{-3}",
+        &marked("e_{p_x} [mm]"),
+        1,
+        1,
+        (800, 500),
+    )
+    .unwrap();
+    same_bytes(&again, &dir.join("marked.png"));
+}
+
+/// A long series with spikes (100 000 points, 6 panels, a line and a step each) gives an SVG
+/// under 300 kB: polylines go out whole with only the vertices that matter at pixel resolution.
+#[test]
+fn svg_of_a_long_noisy_series_stays_small() {
+    let dir = scratch("svg-size");
+    let n = 100_000;
+    let t: Vec<f64> = (0..n).map(|i| i as f64 * 1e-4).collect();
+    let y: Vec<f64> = (0..n)
+        .map(|i| {
+            let x = i as f64 * 1e-4;
+            (7.0 * x).sin() + if i % 9973 == 0 { 5.0 } else { 0.0 }
+        })
+        .collect();
+    let panels: Vec<Panel> = (0..6)
+        .map(|k| {
+            Panel::new(format!("panel {k}"), "t [s]", "y")
+                .with(Series::line("a", &t, &y))
+                .with(Series::new("b", &t, &y, Style::Step))
+        })
+        .collect();
+    let p = dir.join("long.svg");
+    figure(&p, "long", &panels, 3, 2, (1600, 1200)).unwrap();
+    let len = std::fs::metadata(&p).unwrap().len();
+    assert!(len <= 300 * 1024, "{len} bytes");
+    let svg = std::fs::read_to_string(&p).unwrap();
+    assert!(svg.matches("<polyline").count() >= 12);
+}

@@ -161,13 +161,13 @@ fn inline(s: &str, figures: &[&str]) -> String {
                 i += 2;
                 continue;
             }
-            '*' if em || (i + 1 < c.len() && !c[i + 1].is_whitespace()) => {
-                if em || find(i + 1, '*').is_some() {
-                    o.push_str(if em { "</em>" } else { "<em>" });
-                    em = !em;
-                    i += 1;
-                    continue;
-                }
+            '*' if em
+                || (i + 1 < c.len() && !c[i + 1].is_whitespace() && find(i + 1, '*').is_some()) =>
+            {
+                o.push_str(if em { "</em>" } else { "<em>" });
+                em = !em;
+                i += 1;
+                continue;
             }
             '[' => {
                 if let Some(j) = find(i + 1, ']') {

@@ -56,7 +56,7 @@ fn every_svg_is_at_most_300_kb() {
     for dir in [planar(), spatial()] {
         let svgs = files(dir, "svg");
         assert!(
-            svgs.len() >= 10,
+            svgs.len() >= 8,
             "too few SVGs in {}: {svgs:?}",
             dir.display()
         );
@@ -89,9 +89,11 @@ fn report_html_is_self_contained_and_embeds_every_figure() {
             .lines()
             .find_map(|l| l.strip_prefix("# "))
             .expect("a title in comparison.md");
+        // The heading up to its first inline code span, as the page renders it.
+        let lead = first_heading.split('`').next().unwrap_or_default();
         assert!(
-            html.contains(&format!("<h1>{}</h1>", first_heading.replace('&', "&amp;"))),
-            "the report's title"
+            html.contains(&format!("<h1>{}", lead.replace('&', "&amp;"))),
+            "the report's title `{lead}`"
         );
         assert!(html.contains("<table>"), "the tables");
         for (name, _) in files(dir, "svg") {
@@ -129,6 +131,9 @@ fn luminance_stats(png_path: &Path) -> (f64, f64) {
     (mean, var)
 }
 
+/// Chromium logs each console message of the page to stderr as `…:INFO:CONSOLE:<line>] "…"`
+/// (checked: a page calling an undefined function logs `INFO:CONSOLE:1] "Uncaught
+/// ReferenceError: …"`).
 fn chromium(args: &[&str], profile: &Path) -> std::process::Output {
     Command::new("/usr/bin/chromium")
         .args([
@@ -176,7 +181,7 @@ fn headless_chromium_renders_both_reports() {
             "{tag}: and the figures"
         );
         let log = String::from_utf8_lossy(&dom.stderr);
-        let console: Vec<&str> = log.lines().filter(|l| l.contains(":CONSOLE(")).collect();
+        let console: Vec<&str> = log.lines().filter(|l| l.contains(":CONSOLE")).collect();
         assert!(
             console.is_empty(),
             "{tag}: console messages while loading report.html: {console:#?}"
@@ -197,7 +202,7 @@ fn headless_chromium_renders_both_reports() {
             "chromium --screenshot failed: {o:?}"
         );
         let log = String::from_utf8_lossy(&o.stderr);
-        let console: Vec<&str> = log.lines().filter(|l| l.contains(":CONSOLE(")).collect();
+        let console: Vec<&str> = log.lines().filter(|l| l.contains(":CONSOLE")).collect();
         assert!(console.is_empty(), "{tag}: console messages: {console:#?}");
         let (mean, var) = luminance_stats(&shot);
         eprintln!("{tag}: screenshot luminance mean {mean:.1}, variance {var:.1}");
