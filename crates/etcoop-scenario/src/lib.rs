@@ -97,7 +97,13 @@ fn parse_error(origin: &str, text: &str, e: &toml::de::Error) -> ScenarioError {
             .rev()
             .find(|&i| text.is_char_boundary(i))
             .unwrap_or(0);
-        let before = &text[..s];
+        // At the end of a file that ends with a newline: the end of its last line.
+        let p = if s == text.len() && text.ends_with('\n') {
+            s - 1
+        } else {
+            s
+        };
+        let before = &text[..p];
         let line = before.matches('\n').count() + 1;
         let column = before.rsplit('\n').next().unwrap_or("").chars().count() + 1;
         (s, line, column)
