@@ -4,7 +4,7 @@
 //! file; otherwise it is refused. [`write_key_file`] creates one from the operating system's
 //! random source with mode 0600 (it never overwrites a file).
 use crate::error::DeployError;
-use std::io::Write;
+use std::io::{Read as _, Write};
 use std::path::Path;
 
 /// A 32-byte pre-shared key (its `Debug` never prints the bytes).
@@ -72,7 +72,14 @@ pub fn read_key_file(path: &Path) -> Result<Key, DeployError> {
     if meta.len() > 4096 {
         return Err(key_error(path, "larger than 4096 bytes"));
     }
-    let text = std::fs::read(path).map_err(|e| key_error(path, e.to_string()))?;
+    // Bounded whatever happens between the check and the read (a file that grows meanwhile).
+    let mut text = Vec::new();
+    std::fs::File::open(path)
+        .and_then(|f| std::io::Read::take(f, 4097).read_to_end(&mut text))
+        .map_err(|e| key_error(path, e.to_string()))?;
+    if text.len() > 4096 {
+        return Err(key_error(path, "larger than 4096 bytes"));
+    }
     parse_key(&text).map(Key).map_err(|r| key_error(path, r))
 }
 

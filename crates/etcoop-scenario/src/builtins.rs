@@ -82,23 +82,69 @@ pub fn names() -> Vec<&'static str> {
     BUILTINS.iter().map(|b| b.0).collect()
 }
 
-/// `(origin, text)` of a built-in name or a file path.
+/// A file name for messages: control characters (a newline in a path) escaped, so an error
+/// stays one line.
+fn origin_of(path: &str) -> String {
+    if path.chars().any(char::is_control) {
+        path.chars()
+            .flat_map(|c| {
+                if c.is_control() {
+                    c.escape_default().collect::<Vec<_>>()
+                } else {
+                    vec![c]
+                }
+            })
+            .collect()
+    } else {
+        path.to_string()
+    }
+}
+
+/// `(origin, text)` of a built-in name or a file path. A file is read through a bound of
+/// [`MAX_FILE_BYTES`](crate::validate::MAX_FILE_BYTES) + 1 bytes whatever it is (regular file,
+/// FIFO, `/dev/stdin`, a device), so `/dev/zero` or a 5 MB pipe is rejected after reading at
+/// most that much; it must be UTF-8 text.
 pub fn source(name_or_path: &str) -> Result<(String, String), ScenarioError> {
+    use std::io::Read as _;
     if let Some(b) = BUILTINS.iter().find(|b| b.0 == name_or_path) {
         return Ok((format!("built-in `{}`", b.0), b.2.to_string()));
     }
-    let not_found =
-        |e: std::io::Error| ScenarioError::NotFound(name_or_path.to_string(), e.to_string());
-    let len = std::fs::metadata(name_or_path).map_err(not_found)?.len();
+    let origin = origin_of(name_or_path);
+    let not_found = |e: std::io::Error| ScenarioError::NotFound(origin.clone(), e.to_string());
     let limit = crate::validate::MAX_FILE_BYTES;
-    if len > limit {
-        return Err(ScenarioError::Parse {
-            origin: name_or_path.to_string(),
-            message: format!("file of {len} bytes exceeds the limit of {limit} bytes"),
-            line: None,
-        });
+    let too_large = |what: String| ScenarioError::Parse {
+        origin: origin.clone(),
+        message: format!("{what} exceeds the limit of {limit} bytes (1 MiB)"),
+        line: None,
+    };
+    let file = std::fs::File::open(name_or_path).map_err(not_found)?;
+    // A regular file's size is known without reading it.
+    if let Ok(m) = file.metadata() {
+        if m.is_file() && m.len() > limit {
+            return Err(too_large(format!("file of {} bytes", m.len())));
+        }
     }
-    std::fs::read_to_string(name_or_path)
-        .map(|t| (name_or_path.to_string(), t))
-        .map_err(not_found)
+    let mut bytes = Vec::new();
+    file.take(limit + 1)
+        .read_to_end(&mut bytes)
+        .map_err(not_found)?;
+    if bytes.len() as u64 > limit {
+        return Err(too_large(format!("input of more than {limit} bytes")));
+    }
+    match String::from_utf8(bytes) {
+        Ok(t) => Ok((origin, t)),
+        Err(e) => {
+            let at = e.utf8_error().valid_up_to();
+            let b = e.as_bytes();
+            let line = b[..at].iter().filter(|&&c| c == b'\n').count() + 1;
+            Err(ScenarioError::Parse {
+                origin,
+                message: format!(
+                    "not UTF-8 text: byte 0x{:02x} at offset {at}",
+                    b.get(at).copied().unwrap_or(0)
+                ),
+                line: Some(line),
+            })
+        }
+    }
 }

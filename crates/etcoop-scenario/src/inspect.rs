@@ -113,7 +113,49 @@ fn joints(
             names.q, names.qd
         )));
     }
+    for (what, values, max, unit) in [
+        (names.q, q, MAX_JOINT_ANGLE, "rad"),
+        (names.qd, &qd[..], MAX_JOINT_RATE, "rad/s"),
+    ] {
+        if let Some((i, v)) = values.iter().enumerate().find(|(_, v)| v.abs() > max) {
+            return Err(ArgError(format!(
+                "{what}: joint {} = {v:e} is out of range: |value| <= {max:e} {unit}",
+                i + 1
+            )));
+        }
+    }
     Ok((q.to_vec(), qd))
+}
+
+/// Largest |q| [`arm_dynamics`] accepts, rad: 1000 rad is 159 turns, beyond every joint
+/// range; the trigonometry stays accurate and nothing overflows.
+pub const MAX_JOINT_ANGLE: f64 = 1e3;
+/// Largest |q̇| [`arm_dynamics`] accepts, rad/s: 50 times the speed at which a run is declared
+/// diverged (200 rad/s); C(q, q̇) and J̇q̇ stay finite for any arm the scenario limits allow.
+pub const MAX_JOINT_RATE: f64 = 1e4;
+
+/// Every number of `d` finite, or an error naming the quantity and the inputs (a model whose
+/// numbers overflow at this state: the limits of docs/cli.md keep the scenario's own numbers
+/// in range, but their products can still exceed `f64`).
+fn finite(d: ArmDynamics, names: ArgNames) -> Result<ArmDynamics, ArgError> {
+    let bad = |v: &[f64]| v.iter().any(|x| !x.is_finite());
+    let rot = d.tool_rotation.as_ref().map_or(&[][..], |r| r.as_slice());
+    let quantities: [(&str, &[f64]); 7] = [
+        ("the tool pose", &d.tool_pose),
+        ("the tool rotation", rot),
+        ("M", d.mass.as_slice()),
+        ("C", d.coriolis.as_slice()),
+        ("G", &d.gravity),
+        ("J", d.jac.as_slice()),
+        ("Jdot_qd", &d.jdot_qd),
+    ];
+    if let Some((what, _)) = quantities.iter().find(|(_, v)| bad(v)) {
+        return Err(ArgError(format!(
+            "arm {} at {} = {:?}, {} = {:?}: {what} is not finite (the model's numbers overflow at this state)",
+            d.arm, names.q, d.q, names.qd, d.qd
+        )));
+    }
+    Ok(d)
 }
 
 /// Arm `arm` (1-based) of a scenario's system, planar (`spatial = None`) or spatial: M, C, G,
@@ -140,19 +182,22 @@ pub fn arm_dynamics(
         let t = d.tool_pose.translation;
         let quat = etcoop_model::spatial::se3::rotation_to_quat(&d.tool_pose.rotation);
         let r = d.tool_pose.rotation;
-        return Ok(ArmDynamics {
-            arm,
-            name: a.name.clone(),
-            q,
-            qd,
-            tool_pose: [t.x, t.y, t.z].iter().chain(quat.iter()).copied().collect(),
-            tool_rotation: Some(DMatrix::from_fn(3, 3, |i, j| r[(i, j)])),
-            gravity: d.gravity.as_slice().to_vec(),
-            jdot_qd: d.jdot_qd.to_vec(),
-            mass: d.mass,
-            coriolis: d.coriolis,
-            jac: d.jac,
-        });
+        return finite(
+            ArmDynamics {
+                arm,
+                name: a.name.clone(),
+                q,
+                qd,
+                tool_pose: [t.x, t.y, t.z].iter().chain(quat.iter()).copied().collect(),
+                tool_rotation: Some(DMatrix::from_fn(3, 3, |i, j| r[(i, j)])),
+                gravity: d.gravity.as_slice().to_vec(),
+                jdot_qd: d.jdot_qd.to_vec(),
+                mass: d.mass,
+                coriolis: d.coriolis,
+                jac: d.jac,
+            },
+            names,
+        );
     }
     use etcoop_model::algorithms::{
         coriolis::coriolis_matrix, crba::mass_matrix, forward_kinematics::update_kinematics,
@@ -168,19 +213,22 @@ pub fn arm_dynamics(
     mass_matrix(a, &mut d);
     coriolis_matrix(a, &mut d);
     gravity_torque(a, &mut d, planar.gravity);
-    Ok(ArmDynamics {
-        arm,
-        name: a.name.clone(),
-        q,
-        qd,
-        tool_pose: d.tool_pose.to_vec(),
-        tool_rotation: None,
-        gravity: d.gravity.as_slice().to_vec(),
-        jdot_qd: d.jdot_qd.to_vec(),
-        mass: d.mass,
-        coriolis: d.coriolis,
-        jac: d.jac,
-    })
+    finite(
+        ArmDynamics {
+            arm,
+            name: a.name.clone(),
+            q,
+            qd,
+            tool_pose: d.tool_pose.to_vec(),
+            tool_rotation: None,
+            gravity: d.gravity.as_slice().to_vec(),
+            jdot_qd: d.jdot_qd.to_vec(),
+            mass: d.mass,
+            coriolis: d.coriolis,
+            jac: d.jac,
+        },
+        names,
+    )
 }
 
 /// The URDF text of arm `arm` (1-based), as `etcoop export-urdf` writes it.
@@ -262,5 +310,69 @@ mod tests {
         assert!(arm_urdf(&c.model, Some(sp), 2, CLI_ARGS)
             .unwrap()
             .contains("<robot"));
+    }
+
+    #[test]
+    fn states_out_of_range_and_non_finite_results_are_refused() {
+        let c = planar();
+        let sp3 = crate::load("paper-3d", &[]).unwrap();
+        let sp = &sp3.spatial.as_ref().unwrap().model;
+        // These used to print 32 nulls (q) and a null J̇q̇ (q̇) with success.
+        let e = arm_dynamics(&c.model, None, 1, &[1e308; 3], None, CLI_ARGS).unwrap_err();
+        assert_eq!(
+            e.0,
+            "--q: joint 1 = 1e308 is out of range: |value| <= 1e3 rad"
+        );
+        let e = arm_dynamics(
+            &c.model,
+            None,
+            1,
+            &[0.0; 3],
+            Some(&[1e200, 0.0, 0.0]),
+            PY_ARGS,
+        )
+        .unwrap_err();
+        assert_eq!(
+            e.0,
+            "qd: joint 1 = 1e200 is out of range: |value| <= 1e4 rad/s"
+        );
+        let e = arm_dynamics(
+            &c.model,
+            Some(sp),
+            2,
+            &[0.0, 0.0, -1001.0, 0.0, 0.0],
+            None,
+            CLI_ARGS,
+        )
+        .unwrap_err();
+        assert!(e.0.starts_with("--q: joint 3 = -1.001e3"), "{}", e.0);
+        // The bounds themselves are fine, and give finite numbers on both kinds of arm.
+        let d = arm_dynamics(&c.model, None, 1, &[1e3; 3], Some(&[1e4; 3]), CLI_ARGS).unwrap();
+        assert!(d.coriolis.iter().chain(&d.jdot_qd).all(|v| v.is_finite()));
+        let d = arm_dynamics(
+            &c.model,
+            Some(sp),
+            1,
+            &[-1e3; 5],
+            Some(&[-1e4; 5]),
+            CLI_ARGS,
+        )
+        .unwrap();
+        assert!(d.coriolis.iter().chain(&d.jdot_qd).all(|v| v.is_finite()));
+        // A result that is not finite is an error naming the quantity and the state.
+        let mut bad = d.clone();
+        bad.jdot_qd[2] = f64::INFINITY;
+        let e = finite(bad, CLI_ARGS).unwrap_err();
+        assert!(
+            e.0.contains("Jdot_qd is not finite") && e.0.contains("--qd = "),
+            "{}",
+            e.0
+        );
+        let mut bad = d;
+        bad.mass[(1, 1)] = f64::NAN;
+        assert!(finite(bad, PY_ARGS)
+            .unwrap_err()
+            .0
+            .contains(": M is not finite"));
     }
 }

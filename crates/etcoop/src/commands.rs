@@ -15,6 +15,7 @@ pub fn run(
     plot: bool,
 ) -> Result<ExitCode> {
     let c = etcoop_scenario::load(scenario, sets)?;
+    out::check_outputs(out, RUN_FILES)?;
     let t0 = Instant::now();
     let (mut res, _comm) = c.run()?;
     let wall = t0.elapsed().as_secs_f64();
@@ -39,6 +40,16 @@ pub fn run(
     Ok(ExitCode::SUCCESS)
 }
 
+/// Every file [`write_run`] writes or removes in its directory.
+pub const RUN_FILES: &[&str] = &[
+    "trace.csv",
+    "schedule.csv",
+    "trace.png",
+    "schedule.png",
+    "scene.png",
+    "summary.json",
+];
+
 /// Write a run's files into `out`: trace.csv, schedule.csv (runs with kernels), trace.png and
 /// schedule.png (with `plot`), summary.json. Each file is renamed into place when complete;
 /// summary.json last (it marks a complete set); a trace.png (schedule.csv/.png) of an earlier
@@ -49,6 +60,7 @@ pub fn write_run(
     c: &etcoop_scenario::Compiled,
     plot: bool,
 ) -> Result<()> {
+    out::check_outputs(out, RUN_FILES)?;
     out::create_dir(out)?;
     out::write_with(&out.join("trace.csv"), |w| res.trace.write_csv(w))?;
     match &res.schedule {

@@ -3,8 +3,8 @@
 use crate::{commands, note};
 use anyhow::{anyhow, Context, Result};
 use etcoop_deploy::{
-    control, read_key_file, serve_plant, write_key_file, ControlOptions, ControlOutcome,
-    Impairment, Mode, Outcome, PlantOptions, Served,
+    control, read_key_file, serve_plant, ControlOptions, ControlOutcome, Impairment, Mode, Outcome,
+    PlantOptions, Served,
 };
 use std::net::{SocketAddr, ToSocketAddrs};
 use std::path::{Path, PathBuf};
@@ -79,6 +79,7 @@ pub fn serve(
     wait: f64,
 ) -> Result<ExitCode> {
     let c = etcoop_scenario::load(&common.scenario, &common.sets)?;
+    crate::out::check_outputs(out, commands::RUN_FILES)?;
     let opts = PlantOptions {
         listen: resolve("--listen", listen)?,
         key: read_key_file(&common.key_file)?,
@@ -204,9 +205,15 @@ pub fn control_cmd(common: Common, connect: &str) -> Result<ExitCode> {
     })
 }
 
-/// `etcoop keygen`.
+/// `etcoop keygen`: 64 hex digits and a newline, created complete or not at all
+/// ([`crate::out::create_new`]: mode 0600 from creation, synced, linked into place; an existing
+/// file is exit 2, a write failure such as a full disk exit 1 with nothing left behind).
 pub fn keygen(file: &Path) -> Result<ExitCode> {
-    write_key_file(file)?;
+    let mut k = [0u8; 32];
+    getrandom::fill(&mut k).map_err(|e| anyhow!("keygen: the random source failed: {e}"))?;
+    let text = format!("{}\n", etcoop_deploy::key::to_hex(&k));
+    k.fill(0);
+    crate::out::create_new(file, text.as_bytes(), 0o600)?;
     note!(
         "keygen: wrote a 32-byte key to {} (mode 0600)",
         file.display()

@@ -47,7 +47,7 @@ enum Cmd {
         /// Built-in scenario name or TOML file.
         scenario: String,
         /// Arm number (1-based).
-        #[arg(long, default_value_t = 1)]
+        #[arg(long, default_value_t = 1, allow_negative_numbers = true)]
         arm: usize,
         /// Joint positions, comma-separated (rad).
         #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
@@ -67,7 +67,7 @@ enum Cmd {
         /// Built-in scenario name or TOML file.
         scenario: String,
         /// Arm number (1-based).
-        #[arg(long, default_value_t = 1)]
+        #[arg(long, default_value_t = 1, allow_negative_numbers = true)]
         arm: usize,
         /// Output file (default: stdout).
         #[arg(long)]
@@ -87,10 +87,10 @@ enum Cmd {
         #[arg(long = "param", value_name = "PATH=START:STOP:STEP", required = true)]
         params: Vec<String>,
         /// Seeds per grid point: seed = 1..=N overrides the scenario's `seed`.
-        #[arg(long, default_value_t = 10)]
+        #[arg(long, default_value_t = 10, allow_negative_numbers = true)]
         seeds: u64,
         /// Worker threads (default: all cores).
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         jobs: Option<usize>,
         /// Output directory (created if missing).
         #[arg(long, default_value = "out/sweep")]
@@ -155,10 +155,10 @@ enum Cmd {
         #[arg(long, value_name = "SPEC", default_value = "")]
         impair: String,
         /// Stop the run when the controller is silent this long, s.
-        #[arg(long, default_value_t = 5.0)]
+        #[arg(long, default_value_t = 5.0, allow_negative_numbers = true)]
         timeout: f64,
         /// Wait at most this long for a controller to connect, s.
-        #[arg(long, default_value_t = 600.0)]
+        #[arg(long, default_value_t = 600.0, allow_negative_numbers = true)]
         wait: f64,
     },
     /// Run the controller node against an `etcoop serve-plant` (same scenario, same mode).
@@ -183,7 +183,7 @@ enum Cmd {
         #[arg(long, value_name = "SPEC", default_value = "")]
         impair: String,
         /// Give up when the plant is silent this long (or does not answer), s.
-        #[arg(long, default_value_t = 5.0)]
+        #[arg(long, default_value_t = 5.0, allow_negative_numbers = true)]
         timeout: f64,
     },
     /// Write a new random pre-shared key file (64 hex digits, mode 0600; never overwrites).
@@ -205,7 +205,15 @@ enum Cmd {
 /// physically, 4 a deployment's peer lost or stopped early, 130 interrupted by Ctrl-C (a sweep,
 /// a deployment).
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        // `--help`, `--version`: printed as clap prints them.
+        Err(e) if !e.use_stderr() => e.exit(),
+        Err(e) => {
+            note!("{}", one_line(&e.render().to_string()));
+            return ExitCode::from(2);
+        }
+    };
     match dispatch(cli) {
         Ok(code) => code,
         Err(e) => {
@@ -222,6 +230,27 @@ fn main() -> ExitCode {
                 }
             }
         }
+    }
+}
+
+/// A command-line error of clap on one line (as every other error): its message lines joined,
+/// without the usage and help hints that follow it.
+fn one_line(rendered: &str) -> String {
+    let mut parts = Vec::new();
+    for l in rendered.lines() {
+        let t = l.trim();
+        if t.starts_with("Usage:") || t.starts_with("For more information") {
+            break;
+        }
+        if !t.is_empty() && !t.starts_with("tip:") {
+            parts.push(t);
+        }
+    }
+    let line = parts.join(" ");
+    if line.starts_with("error:") {
+        line
+    } else {
+        format!("error: {line}")
     }
 }
 
@@ -249,6 +278,9 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
             sets,
         } => {
             let c = etcoop_scenario::load(&scenario, &sets)?;
+            if let Some(p) = &out {
+                out::check_file(p)?;
+            }
             let spatial = c.spatial.as_ref().map(|s| &s.model);
             let text = etcoop_scenario::inspect::arm_urdf(
                 &c.model,

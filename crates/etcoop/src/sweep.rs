@@ -124,6 +124,7 @@ pub fn run(o: &Options) -> Result<ExitCode> {
         .collect();
     let plan = etcoop_sweep::Plan::from_source(&o.scenario, &o.sets, axes, o.seeds)?;
     plan.validate()?;
+    out::check_outputs(&o.out, &["sweep.csv", "sweep.png", "sweep.json"])?;
     let grid: Vec<Vec<usize>> = (0..plan.points()).map(|g| plan.coordinates(g)).collect();
     out::create_dir(&o.out)?;
 

@@ -15,6 +15,9 @@ use indicatif::{ProgressBar, ProgressStyle};
 use std::path::Path;
 use std::time::Instant;
 
+/// The files of a comparison directory besides the runs' and the figures.
+const FILES: &[&str] = &["comparison.json", "comparison.md", "timing.json"];
+
 /// Write comparison.md, comparison.json, the figures and runs/ into `out`. Every file is
 /// renamed into place when complete; the `runs/<name>/` files of a run that produced nothing
 /// this time are removed (no stale result of an earlier comparison is left beside new ones).
@@ -24,8 +27,18 @@ pub fn write_outputs<S: Study>(
     out: &Path,
     progress: &ProgressBar,
 ) -> Result<()> {
+    // Every file of the runs first: nothing is written when one of them is refused.
+    let written = study.written(c);
+    let mut names: Vec<String> = FILES.iter().map(|s| s.to_string()).collect();
+    for (_, rel) in &written {
+        for f in ["trace.csv", "summary.json"] {
+            names.push(rel.join(f).to_string_lossy().into_owned());
+        }
+    }
+    let names: Vec<&str> = names.iter().map(String::as_str).collect();
+    out::check_outputs(out, &names)?;
     out::create_dir(out)?;
-    for (r, rel) in study.written(c) {
+    for (r, rel) in written {
         let dir = out.join(rel);
         let Some(sm) = &r.summary else {
             out::remove_stale(&dir, &["trace.csv", "summary.json"])?;
@@ -52,10 +65,17 @@ pub fn write_outputs<S: Study>(
         .figures(c, &stage, &|| progress.inc(1))
         .map_err(anyhow::Error::from);
     let moved = drawn.and_then(|_| {
+        let mut staged = Vec::new();
         for e in std::fs::read_dir(&stage).map_err(|e| output_error(&stage, e))? {
             let e = e.map_err(|e| output_error(&stage, e))?;
-            let to = out.join(e.file_name());
-            std::fs::rename(e.path(), &to).map_err(|e| output_error(&to, e))?;
+            staged.push((e.path(), out.join(e.file_name())));
+        }
+        // Each figure replaces only a regular file (checked for all before the first moves).
+        for (_, to) in &staged {
+            out::check_file(to)?;
+        }
+        for (from, to) in staged {
+            std::fs::rename(from, &to).map_err(|e| output_error(&to, e))?;
         }
         Ok(())
     });
@@ -92,6 +112,14 @@ fn drive<S: Study>(
 ) -> Result<std::process::ExitCode> {
     let t0 = Instant::now();
     etcoop_study::validate(study, base, sets)?;
+    let mut names: Vec<String> = FILES.iter().map(|s| s.to_string()).collect();
+    for d in study.runs() {
+        for f in ["trace.csv", "summary.json"] {
+            names.push(format!("runs/{}/{f}", d.name));
+        }
+    }
+    let names: Vec<&str> = names.iter().map(String::as_str).collect();
+    out::check_outputs(out, &names)?;
     let total = study.runs().len() as u64 + study.figure_count();
     let pb = ProgressBar::new(total);
     pb.set_style(
