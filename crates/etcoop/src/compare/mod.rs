@@ -16,6 +16,9 @@ use indicatif::{ProgressBar, ProgressStyle};
 use std::path::Path;
 use std::time::Instant;
 
+/// The files of a comparison directory besides the runs' and the figures.
+const FILES: &[&str] = &["comparison.json", "comparison.md", "timing.json"];
+
 /// Write comparison.md, comparison.json, the figures and runs/ into `out`. Every file is
 /// renamed into place when complete; the `runs/<name>/` files of a run that produced nothing
 /// this time are removed (no stale result of an earlier comparison is left beside new ones).
@@ -25,8 +28,18 @@ pub fn write_outputs<S: Study>(
     out: &Path,
     progress: &ProgressBar,
 ) -> Result<()> {
+    // Every file of the runs first: nothing is written when one of them is refused.
+    let written = study.written(c);
+    let mut names: Vec<String> = FILES.iter().map(|s| s.to_string()).collect();
+    for (_, rel) in &written {
+        for f in ["trace.csv", "summary.json"] {
+            names.push(rel.join(f).to_string_lossy().into_owned());
+        }
+    }
+    let names: Vec<&str> = names.iter().map(String::as_str).collect();
+    out::check_outputs(out, &names)?;
     out::create_dir(out)?;
-    for (r, rel) in study.written(c) {
+    for (r, rel) in written {
         let dir = out.join(rel);
         let Some(sm) = &r.summary else {
             out::remove_stale(&dir, &["trace.csv", "summary.json"])?;
@@ -58,6 +71,12 @@ pub fn write_outputs<S: Study>(
         for e in std::fs::read_dir(&stage).map_err(|e| output_error(&stage, e))? {
             let e = e.map_err(|e| output_error(&stage, e))?;
             names.push(e.file_name().to_string_lossy().into_owned());
+        }
+        // Each figure (and the report) replaces only a regular file (checked for all before
+        // the first moves).
+        out::check_file(&out.join("report.html"))?;
+        for name in &names {
+            out::check_file(&out.join(name))?;
         }
         // report.html embeds the figures just drawn (read from the staging directory, so that
         // no figure of an earlier comparison in `out` ends up in it).
@@ -111,6 +130,14 @@ fn drive<S: Study>(
 ) -> Result<std::process::ExitCode> {
     let t0 = Instant::now();
     etcoop_study::validate(study, base, sets)?;
+    let mut names: Vec<String> = FILES.iter().map(|s| s.to_string()).collect();
+    for d in study.runs() {
+        for f in ["trace.csv", "summary.json"] {
+            names.push(format!("runs/{}/{f}", d.name));
+        }
+    }
+    let names: Vec<&str> = names.iter().map(String::as_str).collect();
+    out::check_outputs(out, &names)?;
     let total = study.runs().len() as u64 + study.figure_count();
     let pb = ProgressBar::new(total);
     pb.set_style(
