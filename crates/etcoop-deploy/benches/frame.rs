@@ -1,12 +1,13 @@
 //! Cost of one datagram on the deployment's hot path (docs/deploy.md, "Measured"): encoding and
 //! sealing a sensor frame of the paper's size (the plant, every sample), and the receive gate
-//! on an authentic sensor frame (header checks, XChaCha20-Poly1305, session, payload decode:
+//! on an authentic sensor frame (header checks, XChaCha20-Poly1305 under the session key,
+//! session, payload decode:
 //! the controller, every sample), on a forged one (the tag fails: what a flood costs) and on
 //! one refused by the header (bad magic: no AEAD work).
 use criterion::{black_box, criterion_group, criterion_main, Criterion, Throughput};
 use etcoop_deploy::endpoint::Gate;
-use etcoop_deploy::frame::{Direction, Header, Kind, Reject, Sealer};
-use etcoop_deploy::fuzzing::{CONTROLLER_SESSION, DIMS, KEY, PLANT_SESSION};
+use etcoop_deploy::frame::{Direction, Header, Kind, Reject};
+use etcoop_deploy::fuzzing::{session, CONTROLLER_SESSION, DIMS, KEY, PLANT_SESSION};
 use etcoop_deploy::message::{examples, Message};
 
 fn sensor() -> Message {
@@ -28,7 +29,8 @@ fn header(seq: u64) -> Header {
 
 fn bench(c: &mut Criterion) {
     let m = sensor();
-    let sealer = Sealer::new(&KEY);
+    let keys = session().keys();
+    let sealer = &keys.to_controller;
     let (mut payload, mut datagram) = (Vec::with_capacity(2048), Vec::with_capacity(2048));
     m.encode(1, &mut payload);
     sealer.seal(&header(1), &payload, &mut datagram);
@@ -46,13 +48,8 @@ fn bench(c: &mut Criterion) {
     });
     sealer.seal(&header(1), &payload, &mut datagram);
     // An unbound controller gate: no replay window, so the same datagram is accepted each time.
-    let mut gate = Gate::new(
-        &KEY,
-        Direction::PlantToController,
-        CONTROLLER_SESSION,
-        false,
-        DIMS,
-    );
+    let mut gate = Gate::new(&KEY, Direction::PlantToController, CONTROLLER_SESSION, DIMS);
+    gate.insert_keys(PLANT_SESSION, session().keys());
     assert!(gate.judge(&datagram).is_ok());
     g.bench_function("gate_accepts_sensor", |b| {
         b.iter(|| black_box(gate.judge(black_box(&datagram)).is_ok()))

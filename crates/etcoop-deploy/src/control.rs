@@ -7,6 +7,7 @@
 use crate::endpoint::{Endpoint, Incoming};
 use crate::error::DeployError;
 use crate::frame::Direction;
+use crate::handshake::KeyLog;
 use crate::impair::{Impairer, Impairment};
 use crate::key::Key;
 use crate::message::{Answer, EndStatus, Fault, Hello, Message, Mode, Sensor};
@@ -38,6 +39,9 @@ pub struct ControlOptions {
     pub timeout: Duration,
     /// Set by Ctrl-C.
     pub stop: Arc<AtomicBool>,
+    /// Diagnostics and tests only: receives this side's ephemeral handshake secrets
+    /// ([`KeyLog`]). `None` in the CLI.
+    pub key_log: Option<KeyLog>,
 }
 
 /// How the controller's session ended.
@@ -205,9 +209,9 @@ pub fn control(
         local,
         &opts.key.0,
         Direction::ControllerToPlant,
-        false,
         dims,
         impair,
+        opts.key_log.clone(),
     )?;
     let to = opts.connect;
     let mut st = State {
@@ -225,9 +229,10 @@ pub fn control(
         compute: Samples::default(),
     };
 
-    // Hello until Welcome (or Refuse).
+    // The Noise handshake (init until the response), then Hello until Welcome (or Refuse).
     let give_up = Instant::now() + opts.timeout;
     let mut next = Instant::now();
+    let mut helloed = false;
     loop {
         if opts.stop.load(Ordering::Relaxed) {
             return Ok(finish(&mut ep, &st, ControlOutcome::Interrupted, false));
@@ -237,13 +242,20 @@ pub fn control(
             return Ok(finish(&mut ep, &st, ControlOutcome::NoPlant, false));
         }
         if now >= next {
-            ep.send_to(to, 0, &hello);
+            if !ep.send_init(to)? {
+                ep.send(to, &hello);
+            }
             next = now + RTO;
         }
         let Some(inc) = ep.poll(next.min(give_up).min(now + SLICE)) else {
             continue;
         };
         match inc.msg {
+            Message::HandshakeResponse if !helloed => {
+                helloed = true;
+                ep.send(to, &hello);
+                next = Instant::now() + RTO;
+            }
             Message::Welcome { fingerprint, mode } if fingerprint == fp && mode == opts.mode => {
                 ep.bind_peer(inc.header.sender, inc.header.seq);
                 break;

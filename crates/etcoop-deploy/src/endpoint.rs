@@ -1,16 +1,21 @@
 //! One program's end of the link: the UDP socket, a reader thread that stamps every datagram
-//! on arrival, the AEAD, this side's session id and sequence counter, the peer's session and
-//! replay window, the sending-side impairer, and the counters.
+//! on arrival, the Noise handshake and the session keys it gives, this side's session id and
+//! sequence counter, the peer's session and replay window, the sending-side impairer, and the
+//! counters.
 //!
 //! Acceptance of an incoming datagram, in this order (the first failing check names the
 //! counter; nothing of a rejected datagram is used):
-//! 1. header checks and AEAD verification ([`Sealer::open`]);
-//! 2. session: before a peer is bound, the receiver session id must be this side's (or, on
-//!    the plant, 0 in a Hello); after, the sender must be the bound peer as well;
-//! 3. replay window of the bound peer (fresh sequence number);
-//! 4. payload decoding for the session's dimensions.
+//! 1. header checks ([`Header::decode`]);
+//! 2. authenticity: a transport frame verifies under the keys of the session it names as
+//!    sender (no keys for it: `auth`); a handshake frame is the one already taken (the same
+//!    bytes) or its Noise message reads ([`crate::handshake`]);
+//! 3. session: the receiver session id must be this side's (0 in a handshake-init); after
+//!    binding, the sender must be the bound peer;
+//! 4. replay window of the bound peer (fresh sequence number);
+//! 5. payload decoding for the session's dimensions.
 use crate::error::DeployError;
-use crate::frame::{Direction, Header, Kind, Reject, Sealer, MAX_DATAGRAM};
+use crate::frame::{Direction, Header, Kind, Reject, MAX_DATAGRAM};
+use crate::handshake::{check_init, respond, Initiator, KeyLog, SessionKeys};
 use crate::impair::{ImpairCounters, Impairer};
 use crate::message::{Dims, Message};
 use crate::replay::ReplayWindow;
@@ -150,10 +155,8 @@ pub struct Endpoint {
     alive: Arc<AtomicBool>,
     reader: Option<JoinHandle<()>>,
     stash: Option<Datagram>,
-    sealer: Sealer,
     outgoing: Direction,
     gate: Gate,
-    seq: u64,
     impair: Impairer,
     /// Counters.
     pub counters: Counters,
@@ -161,41 +164,133 @@ pub struct Endpoint {
     sealed: Vec<u8>,
 }
 
-/// The receiving half without a socket: judges datagrams (header, AEAD, session, replay window,
-/// payload) and counts. The fuzz targets drive it directly.
+/// Handshakes the plant keeps open at once (a further handshake-init evicts the oldest).
+pub const MAX_PENDING: usize = 16;
+
+/// A peer session whose handshake is complete: its keys and the handshake frames, kept to tell
+/// a repeated handshake frame (the network's duplicate, a replay) from a forged one.
+struct Peer {
+    session: u64,
+    keys: SessionKeys,
+    /// The peer's handshake datagram (the init on the plant, the response on the controller).
+    theirs: Vec<u8>,
+    /// This side's answer to it (the plant's response; empty on the controller).
+    ours: Vec<u8>,
+}
+
+/// The receiving half without a socket: the Noise handshake, then judges datagrams (header,
+/// AEAD under the session's keys, session, replay window, payload) and counts. It also numbers
+/// this side's datagrams. The fuzz targets drive it directly.
 pub struct Gate {
-    sealer: Sealer,
+    psk: [u8; 32],
     incoming: Direction,
     session: u64,
-    open_hello: bool,
+    seq: u64,
+    key_log: Option<KeyLog>,
+    /// The controller's handshake in progress.
+    initiator: Option<Initiator>,
+    /// Sessions with keys: the controller's plant, or the plant's controllers (at most
+    /// [`MAX_PENDING`], one once bound).
+    peers: Vec<Peer>,
     peer: Option<(u64, ReplayWindow)>,
     dims: Dims,
     plain: Vec<u8>,
 }
 
 impl Gate {
-    /// A gate for frames travelling `incoming`, to this side's `session`; `open_hello`: accept
-    /// Hello frames of any session before a peer is bound.
-    pub fn new(
-        key: &[u8; 32],
-        incoming: Direction,
-        session: u64,
-        open_hello: bool,
-        dims: Dims,
-    ) -> Self {
+    /// A gate for frames travelling `incoming` to this side's `session`, with the pre-shared
+    /// key `psk` for the handshake. The plant (incoming controller → plant) answers
+    /// handshake-inits; the controller starts a handshake with [`Gate::start_handshake`].
+    pub fn new(psk: &[u8; 32], incoming: Direction, session: u64, dims: Dims) -> Self {
         Gate {
-            sealer: Sealer::new(key),
+            psk: *psk,
             incoming,
             session,
-            open_hello,
+            seq: 0,
+            key_log: None,
+            initiator: None,
+            peers: Vec::new(),
             peer: None,
             dims,
             plain: Vec::with_capacity(MAX_DATAGRAM),
         }
     }
 
-    /// See [`Endpoint::bind_peer`].
+    /// Log the ephemeral secret of every handshake of this gate (tests, diagnostics).
+    pub fn set_key_log(&mut self, log: Option<KeyLog>) {
+        self.key_log = log;
+    }
+
+    fn is_plant(&self) -> bool {
+        self.incoming == Direction::ControllerToPlant
+    }
+
+    /// The next sequence number of a datagram this side sends.
+    pub fn next_seq(&mut self) -> u64 {
+        self.seq += 1;
+        self.seq
+    }
+
+    /// Install the keys of a completed handshake with `session` (the fuzz targets and tests;
+    /// the endpoint gets them from the handshake).
+    pub fn insert_keys(&mut self, session: u64, keys: SessionKeys) {
+        self.add_peer(Peer {
+            session,
+            keys,
+            theirs: Vec::new(),
+            ours: Vec::new(),
+        });
+    }
+
+    fn add_peer(&mut self, p: Peer) {
+        self.peers.retain(|q| q.session != p.session);
+        if self.peers.len() >= MAX_PENDING {
+            self.peers.remove(0);
+        }
+        self.peers.push(p);
+    }
+
+    fn keys_of(&self, session: u64) -> Option<&Peer> {
+        self.peers.iter().find(|p| p.session == session)
+    }
+
+    /// The controller: the handshake-init datagram to send, starting a handshake (with a
+    /// fresh ephemeral key) unless one is under way. `None` once the handshake is complete.
+    pub fn start_handshake(&mut self) -> Result<Option<&[u8]>, DeployError> {
+        if !self.peers.is_empty() {
+            return Ok(None);
+        }
+        if self.initiator.is_none() {
+            let seq = self.next_seq();
+            let i = Initiator::start(&self.psk, self.session, seq, self.key_log.as_ref(), None)
+                .map_err(DeployError::Handshake)?;
+            self.initiator = Some(i);
+        }
+        Ok(self.initiator.as_ref().map(|i| i.datagram()))
+    }
+
+    /// The controller: start from the given handshake state (tests and the fuzz targets fix
+    /// its ephemeral key).
+    pub fn set_initiator(&mut self, i: Initiator) {
+        self.initiator = Some(i);
+    }
+
+    /// Whether this side has the keys of a session (the controller: its handshake is done).
+    pub fn has_keys(&self) -> bool {
+        !self.peers.is_empty()
+    }
+
+    /// The plant's response datagram to the handshake-init of `session`.
+    pub fn response_to(&self, session: u64) -> Option<&[u8]> {
+        self.keys_of(session)
+            .map(|p| p.ours.as_slice())
+            .filter(|d| !d.is_empty())
+    }
+
+    /// See [`Endpoint::bind_peer`]. The keys of every other session are dropped.
     pub fn bind_peer(&mut self, peer: u64, seq: u64) {
+        self.peers.retain(|p| p.session == peer);
+        self.initiator = None;
         self.peer = Some((peer, ReplayWindow::starting_at(seq)));
     }
 
@@ -204,30 +299,144 @@ impl Gate {
         self.peer.as_ref().map(|p| p.0)
     }
 
+    /// The session frames go to: the bound peer, else (the controller) the plant whose
+    /// handshake is done.
+    pub fn destination(&self) -> Option<u64> {
+        match self.peer_session() {
+            Some(p) => Some(p),
+            None if self.is_plant() => None,
+            None => self.peers.first().map(|p| p.session),
+        }
+    }
+
+    /// Seal `payload` as a frame of `kind` to session `receiver` with the next sequence
+    /// number into `out`. `false` (nothing written) without keys for `receiver`.
+    pub fn seal(&mut self, kind: Kind, receiver: u64, payload: &[u8], out: &mut Vec<u8>) -> bool {
+        let seq = self.seq + 1;
+        let outgoing = kind.direction();
+        let Some(p) = self.keys_of(receiver) else {
+            return false;
+        };
+        let sealer = match outgoing {
+            Direction::ControllerToPlant => &p.keys.to_plant,
+            Direction::PlantToController => &p.keys.to_controller,
+        };
+        let h = Header {
+            kind,
+            len: 0,
+            sender: self.session,
+            receiver,
+            seq,
+        };
+        sealer.seal(&h, payload, out);
+        self.seq = seq;
+        true
+    }
+
+    /// The bound peer's window: `Err(Replay)` if `seq` is not fresh (then nothing changes).
+    fn check_window(&self, sender: u64, seq: u64) -> Result<(), Reject> {
+        match &self.peer {
+            None => Ok(()),
+            Some((peer, window)) => {
+                if sender != *peer {
+                    Err(Reject::Session)
+                } else if !window.check(seq) {
+                    Err(Reject::Replay)
+                } else {
+                    Ok(())
+                }
+            }
+        }
+    }
+
+    fn use_up(&mut self, seq: u64) {
+        if let Some((_, window)) = &mut self.peer {
+            window.accept(seq);
+        }
+    }
+
+    /// A handshake frame: one already taken (the same bytes) is authentic, and is judged by
+    /// session and window; otherwise the Noise message is read.
+    fn judge_handshake(&mut self, d: &[u8], h: &Header) -> Result<Message, Reject> {
+        let known = self
+            .keys_of(h.sender)
+            .is_some_and(|p| !p.theirs.is_empty() && p.theirs == d);
+        let plant = self.is_plant();
+        if known {
+            self.check_window(h.sender, h.seq)?;
+            self.use_up(h.seq);
+        } else if plant {
+            // Checking an init needs only the PSK (no DH); answering it costs one.
+            let hs = check_init(&self.psk, d, h, self.key_log.as_ref())?;
+            if h.sender == 0 || h.receiver != 0 || self.peer.is_some() {
+                return Err(Reject::Session);
+            }
+            let seq = self.next_seq();
+            let (ours, keys) =
+                respond(hs, self.session, h.sender, seq).map_err(|_| Reject::Auth)?;
+            self.add_peer(Peer {
+                session: h.sender,
+                keys,
+                theirs: d.to_vec(),
+                ours,
+            });
+        } else {
+            let Some(i) = self.initiator.as_mut() else {
+                return Err(Reject::Auth);
+            };
+            match i.finish(d, h)? {
+                Some(keys) => {
+                    self.initiator = None;
+                    if h.sender == 0 || h.receiver != self.session {
+                        return Err(Reject::Session);
+                    }
+                    self.add_peer(Peer {
+                        session: h.sender,
+                        keys,
+                        theirs: d.to_vec(),
+                        ours: Vec::new(),
+                    });
+                }
+                None => {
+                    // The Noise message was authentic but its header altered: this handshake
+                    // state is spent, the next init starts another.
+                    self.initiator = None;
+                    return Err(Reject::Auth);
+                }
+            }
+        }
+        Ok(if plant {
+            Message::HandshakeInit
+        } else {
+            Message::HandshakeResponse
+        })
+    }
+
     /// Judge datagram `d`: its header, the sender's clock and the payload, or why it is
     /// dropped. A fresh authentic datagram uses up its sequence number. Never panics.
     pub fn judge(&mut self, d: &[u8]) -> Result<(Header, u64, Message), Reject> {
-        let h = self.sealer.open(d, self.incoming, &mut self.plain)?;
-        let hello = h.kind == Kind::Hello && h.receiver == 0;
-        match &self.peer {
-            None => {
-                if h.sender == 0 || !(h.receiver == self.session || (self.open_hello && hello)) {
-                    return Err(Reject::Session);
-                }
-            }
-            Some((peer, window)) => {
-                if h.sender != *peer || !(h.receiver == self.session || hello) {
-                    return Err(Reject::Session);
-                }
-                if !window.check(h.seq) {
-                    return Err(Reject::Replay);
-                }
-            }
+        let h = Header::decode(d, self.incoming)?;
+        if matches!(h.kind, Kind::HandshakeInit | Kind::HandshakeResponse) {
+            let m = self.judge_handshake(d, &h)?;
+            return Ok((h, 0, m));
         }
-        if let Some((_, window)) = &mut self.peer {
-            // Authentic and fresh: its number is used up whatever the payload holds.
-            window.accept(h.seq);
+        // Only a session with keys can have sealed it: anything else is not authentic.
+        let p = self
+            .peers
+            .iter()
+            .find(|p| p.session == h.sender)
+            .ok_or(Reject::Auth)?;
+        let sealer = match self.incoming {
+            Direction::ControllerToPlant => &p.keys.to_plant,
+            Direction::PlantToController => &p.keys.to_controller,
+        };
+        sealer.open(d, self.incoming, &mut self.plain)?;
+        if h.sender == 0 || h.receiver != self.session {
+            return Err(Reject::Session);
         }
+        self.check_window(h.sender, h.seq)?;
+        // Authentic and fresh: its number is used up whatever the payload holds.
+        self.use_up(h.seq);
         let (sent_ns, msg) =
             Message::decode(h.kind, &self.plain, self.dims).map_err(|_| Reject::Payload)?;
         Ok((h, sent_ns, msg))
@@ -259,15 +468,15 @@ pub fn random_session() -> Result<u64, DeployError> {
 }
 
 impl Endpoint {
-    /// Bind a UDP socket at `addr` for the side sending `outgoing` frames. `open_hello`: accept
-    /// Hello frames from any session before a peer is bound (the plant).
+    /// Bind a UDP socket at `addr` for the side sending `outgoing` frames, with the
+    /// pre-shared key `psk` for the handshake. `key_log`: see [`KeyLog`].
     pub fn bind(
         addr: SocketAddr,
-        key: &[u8; 32],
+        psk: &[u8; 32],
         outgoing: Direction,
-        open_hello: bool,
         dims: Dims,
         impair: Impairer,
+        key_log: Option<KeyLog>,
     ) -> Result<Self, DeployError> {
         let sock_err = |what: &'static str, e: std::io::Error| DeployError::Socket {
             what,
@@ -311,16 +520,16 @@ impl Endpoint {
             Direction::PlantToController => Direction::ControllerToPlant,
             Direction::ControllerToPlant => Direction::PlantToController,
         };
+        let mut gate = Gate::new(psk, incoming, random_session()?, dims);
+        gate.set_key_log(key_log);
         Ok(Endpoint {
             socket,
             rx,
             alive,
             reader: Some(reader),
             stash: None,
-            sealer: Sealer::new(key),
             outgoing,
-            gate: Gate::new(key, incoming, random_session()?, open_hello, dims),
-            seq: 0,
+            gate,
             impair,
             counters: Counters::default(),
             payload: Vec::with_capacity(MAX_DATAGRAM),
@@ -354,6 +563,11 @@ impl Endpoint {
         self.gate.bind_peer(peer, seq);
     }
 
+    /// Whether the handshake is done (the controller has its session keys).
+    pub fn has_keys(&self) -> bool {
+        self.gate.has_keys()
+    }
+
     /// The impairer's counters.
     pub fn impair_counters(&self) -> ImpairCounters {
         self.impair.counters
@@ -369,24 +583,13 @@ impl Endpoint {
         self.counters.ignored += 1;
     }
 
-    /// Seal `msg` for session `receiver` and send it to `to` (through the impairer).
-    pub fn send_to(&mut self, to: SocketAddr, receiver: u64, msg: &Message) {
-        self.seq += 1;
-        msg.encode(wall_ns(), &mut self.payload);
-        let h = Header {
-            kind: msg.kind(),
-            len: 0,
-            sender: self.gate.session,
-            receiver,
-            seq: self.seq,
-        };
-        self.sealer.seal(&h, &self.payload, &mut self.sealed);
-        let name = msg.kind().name();
+    fn submit(&mut self, to: SocketAddr, kind: Kind, datagram: &[u8]) {
+        let name = kind.name();
         *self.counters.sent_by_kind.entry(name).or_default() += 1;
         let (socket, errors) = (&self.socket, &mut self.counters.send_errors);
         let passed = self
             .impair
-            .submit(Instant::now(), to, &self.sealed, &mut |to, d| {
+            .submit(Instant::now(), to, datagram, &mut |to, d| {
                 if socket.send_to(d, to).is_err() {
                     *errors += 1;
                 }
@@ -394,10 +597,56 @@ impl Endpoint {
         *self.counters.wire_by_kind.entry(name).or_default() += passed;
     }
 
-    /// Send `msg` to the bound peer at `to`.
+    /// Seal `msg` for session `receiver` and send it to `to` (through the impairer). Without
+    /// keys for `receiver` nothing is sent and a send error is counted.
+    pub fn send_to(&mut self, to: SocketAddr, receiver: u64, msg: &Message) {
+        msg.encode(wall_ns(), &mut self.payload);
+        if !self
+            .gate
+            .seal(msg.kind(), receiver, &self.payload, &mut self.sealed)
+        {
+            self.counters.send_errors += 1;
+            return;
+        }
+        let sealed = std::mem::take(&mut self.sealed);
+        self.submit(to, msg.kind(), &sealed);
+        self.sealed = sealed;
+    }
+
+    /// Send `msg` to the session at `to`: the bound peer, or (the controller, before binding)
+    /// the plant whose handshake is done.
     pub fn send(&mut self, to: SocketAddr, msg: &Message) {
-        let r = self.peer_session().unwrap_or(0);
+        let r = self.gate.destination().unwrap_or(0);
         self.send_to(to, r, msg);
+    }
+
+    /// The controller: send the handshake-init to `to` (the same datagram again until the
+    /// response comes; a fresh handshake if the last one was spent). `Ok(false)`: the
+    /// handshake is done, nothing sent.
+    pub fn send_init(&mut self, to: SocketAddr) -> Result<bool, DeployError> {
+        let Some(d) = self.gate.start_handshake()? else {
+            return Ok(false);
+        };
+        self.sealed.clear();
+        self.sealed.extend_from_slice(d);
+        let sealed = std::mem::take(&mut self.sealed);
+        self.submit(to, Kind::HandshakeInit, &sealed);
+        self.sealed = sealed;
+        Ok(true)
+    }
+
+    /// The plant: send its handshake response for the controller session `session` to `to`
+    /// (the same datagram for every copy of that controller's init).
+    pub fn send_response(&mut self, to: SocketAddr, session: u64) {
+        let Some(d) = self.gate.response_to(session) else {
+            self.counters.send_errors += 1;
+            return;
+        };
+        self.sealed.clear();
+        self.sealed.extend_from_slice(d);
+        let sealed = std::mem::take(&mut self.sealed);
+        self.submit(to, Kind::HandshakeResponse, &sealed);
+        self.sealed = sealed;
     }
 
     /// Send held (delayed) copies that are due.
@@ -504,6 +753,8 @@ impl Drop for Endpoint {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::frame::Sealer;
+    use crate::handshake::Initiator;
     use crate::message::examples;
 
     const DIMS: Dims = Dims {
@@ -512,11 +763,19 @@ mod tests {
         spatial: false,
     };
 
-    fn sealed(m: &Message, sender: u64, receiver: u64, seq: u64) -> Vec<u8> {
+    fn keys(n: u8) -> SessionKeys {
+        SessionKeys::from_split(&[n; 32], &[n + 1; 32])
+    }
+
+    fn sealed(k: &SessionKeys, m: &Message, sender: u64, receiver: u64, seq: u64) -> Vec<u8> {
         let mut p = Vec::new();
         m.encode(1, &mut p);
         let mut d = Vec::new();
-        Sealer::new(&[3; 32]).seal(
+        let s: &Sealer = match m.kind().direction() {
+            Direction::ControllerToPlant => &k.to_plant,
+            Direction::PlantToController => &k.to_controller,
+        };
+        s.seal(
             &Header {
                 kind: m.kind(),
                 len: 0,
@@ -535,36 +794,47 @@ mod tests {
         let (plant, ctrl, old_ctrl) = (11u64, 22u64, 33u64);
         let torque = examples(DIMS)[5].clone();
         let hello = examples(DIMS)[0].clone();
-        let mut g = Gate::new(&[3; 32], Direction::ControllerToPlant, plant, true, DIMS);
+        let (k, old) = (keys(3), keys(7));
+        let mut g = Gate::new(&[3; 32], Direction::ControllerToPlant, plant, DIMS);
+        g.insert_keys(ctrl, k.clone());
+        g.insert_keys(old_ctrl, old.clone());
         let mut c = Counters::default();
-        // Before binding: a Hello of any session, frames to this session.
-        assert!(g.accept(&sealed(&hello, ctrl, 0, 1), &mut c).is_ok());
+        // Before binding: frames of any session with keys, addressed to this side.
         assert!(g
-            .accept(&sealed(&torque, old_ctrl, plant, 5), &mut c)
+            .accept(&sealed(&k, &hello, ctrl, plant, 1), &mut c)
+            .is_ok());
+        assert!(g
+            .accept(&sealed(&old, &torque, old_ctrl, plant, 5), &mut c)
             .is_ok());
         assert_eq!(
-            g.accept(&sealed(&torque, ctrl, 999, 6), &mut c).err(),
+            g.accept(&sealed(&k, &torque, ctrl, 999, 6), &mut c).err(),
             Some(Reject::Session)
         );
-        g.bind_peer(ctrl, 2);
-        // A frame recorded in an old session, replayed: another session.
+        // Sealed with another session's keys: not authentic.
         assert_eq!(
-            g.accept(&sealed(&torque, old_ctrl, plant, 50), &mut c)
+            g.accept(&sealed(&old, &torque, ctrl, plant, 7), &mut c)
                 .err(),
-            Some(Reject::Session)
+            Some(Reject::Auth)
+        );
+        g.bind_peer(ctrl, 2);
+        // A frame of another session, replayed after binding: its keys are gone.
+        assert_eq!(
+            g.accept(&sealed(&old, &torque, old_ctrl, plant, 50), &mut c)
+                .err(),
+            Some(Reject::Auth)
         );
         // Handshake frames of this session are old now.
         assert_eq!(
-            g.accept(&sealed(&hello, ctrl, 0, 1), &mut c).err(),
+            g.accept(&sealed(&k, &hello, ctrl, plant, 1), &mut c).err(),
             Some(Reject::Replay)
         );
-        let d = sealed(&torque, ctrl, plant, 3);
+        let d = sealed(&k, &torque, ctrl, plant, 3);
         assert!(g.accept(&d, &mut c).is_ok());
         assert_eq!(g.accept(&d, &mut c).err(), Some(Reject::Replay));
         // The plant's own frames reflected back to it.
         let sensor = examples(DIMS)[4].clone();
         assert_eq!(
-            g.accept(&sealed(&sensor, plant, ctrl, 4), &mut c).err(),
+            g.accept(&sealed(&k, &sensor, plant, ctrl, 4), &mut c).err(),
             Some(Reject::Direction)
         );
         // Authentic and fresh but the wrong size for the session.
@@ -572,28 +842,121 @@ mod tests {
             &[3; 32],
             Direction::ControllerToPlant,
             plant,
-            true,
             Dims {
                 nj: 5,
                 k3: 6,
                 spatial: false,
             },
         );
+        small.insert_keys(ctrl, k.clone());
         assert_eq!(
-            small.accept(&sealed(&torque, ctrl, plant, 9), &mut c).err(),
+            small
+                .accept(&sealed(&k, &torque, ctrl, plant, 9), &mut c)
+                .err(),
             Some(Reject::Payload)
         );
-        assert_eq!(c.datagrams_received, 9);
+        assert_eq!(c.datagrams_received, 10);
         assert_eq!(c.accepted, 3);
-        assert_eq!(c.rejected, 6);
+        assert_eq!(c.rejected, 7);
         assert_eq!(
             (
                 c.rejected_session,
+                c.rejected_auth,
                 c.rejected_replay,
                 c.rejected_direction,
                 c.rejected_payload
             ),
-            (2, 2, 1, 1)
+            (1, 2, 2, 1, 1)
         );
+    }
+
+    #[test]
+    fn the_handshake_between_two_gates_gives_keys_and_its_frames_are_judged() {
+        let psk = [5u8; 32];
+        let (plant, ctrl) = (0x11u64, 0x22u64);
+        let mut p = Gate::new(&psk, Direction::ControllerToPlant, plant, DIMS);
+        let mut c = Gate::new(&psk, Direction::PlantToController, ctrl, DIMS);
+        let mut pc = Counters::default();
+        let mut cc = Counters::default();
+        let init = c.start_handshake().unwrap().unwrap().to_vec();
+        // Another PSK: not authentic.
+        let mut stranger = Gate::new(&[6u8; 32], Direction::ControllerToPlant, plant, DIMS);
+        assert_eq!(stranger.judge(&init).err(), Some(Reject::Auth));
+        // The plant answers, and answers a copy with the same response.
+        assert!(matches!(
+            p.accept(&init, &mut pc),
+            Ok((_, _, Message::HandshakeInit))
+        ));
+        let resp = p.response_to(ctrl).unwrap().to_vec();
+        assert!(p.accept(&init, &mut pc).is_ok());
+        assert_eq!(p.response_to(ctrl).unwrap(), &resp[..]);
+        // A response whose tag fails leaves the controller's handshake usable.
+        let mut bad = resp.clone();
+        *bad.last_mut().unwrap() ^= 1;
+        assert_eq!(c.accept(&bad, &mut cc).err(), Some(Reject::Auth));
+        assert!(!c.has_keys());
+        assert!(matches!(
+            c.accept(&resp, &mut cc),
+            Ok((_, _, Message::HandshakeResponse))
+        ));
+        assert!(c.has_keys());
+        assert_eq!(c.start_handshake().unwrap(), None);
+        assert_eq!(c.destination(), Some(plant));
+        // Transport both ways under the new keys.
+        let mut pay = Vec::new();
+        examples(DIMS)[0].encode(1, &mut pay);
+        let mut d = Vec::new();
+        assert!(c.seal(Kind::Hello, plant, &pay, &mut d));
+        let (h, _, m) = p.accept(&d, &mut pc).unwrap();
+        assert_eq!(m, examples(DIMS)[0]);
+        assert_eq!(h.seq, 2);
+        assert!(!c.seal(Kind::Hello, 999, &pay, &mut d), "no keys for 999");
+        // Bound: a replayed init or response is a replay; a new init of another controller
+        // is authentic but of another session.
+        p.bind_peer(ctrl, h.seq);
+        c.bind_peer(plant, 1);
+        assert_eq!(p.accept(&init, &mut pc).err(), Some(Reject::Replay));
+        assert_eq!(c.accept(&resp, &mut cc).err(), Some(Reject::Replay));
+        let other = Initiator::start(&psk, 0x33, 1, None, None).unwrap();
+        assert_eq!(
+            p.accept(other.datagram(), &mut pc).err(),
+            Some(Reject::Session)
+        );
+        // A response to another controller's handshake: not authentic here.
+        let mut c2 = Gate::new(&psk, Direction::PlantToController, ctrl, DIMS);
+        c2.start_handshake().unwrap();
+        assert_eq!(c2.judge(&resp).err(), Some(Reject::Auth));
+    }
+
+    #[test]
+    fn an_altered_response_header_spends_the_handshake_and_the_next_init_is_fresh() {
+        let psk = [5u8; 32];
+        let mut p = Gate::new(&psk, Direction::ControllerToPlant, 1, DIMS);
+        let mut c = Gate::new(&psk, Direction::PlantToController, 2, DIMS);
+        let init = c.start_handshake().unwrap().unwrap().to_vec();
+        p.judge(&init).unwrap();
+        let mut resp = p.response_to(2).unwrap().to_vec();
+        resp[24] ^= 1; // the sequence number
+        assert_eq!(c.judge(&resp).err(), Some(Reject::Auth));
+        let init2 = c.start_handshake().unwrap().unwrap().to_vec();
+        assert_ne!(init, init2);
+        // The plant answers the new init (same session) with a new response.
+        p.judge(&init2).unwrap();
+        let resp2 = p.response_to(2).unwrap().to_vec();
+        assert!(c.judge(&resp2).is_ok());
+        assert!(c.has_keys());
+    }
+
+    #[test]
+    fn the_plant_keeps_at_most_max_pending_handshakes() {
+        let psk = [5u8; 32];
+        let mut p = Gate::new(&psk, Direction::ControllerToPlant, 1, DIMS);
+        for s in 0..(MAX_PENDING as u64 + 4) {
+            let i = Initiator::start(&psk, 100 + s, 1, None, None).unwrap();
+            p.judge(i.datagram()).unwrap();
+        }
+        assert_eq!(p.peers.len(), MAX_PENDING);
+        assert!(p.response_to(100).is_none());
+        assert!(p.response_to(100 + MAX_PENDING as u64 + 3).is_some());
     }
 }

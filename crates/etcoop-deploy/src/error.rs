@@ -38,6 +38,10 @@ pub enum DeployError {
     /// The scenario cannot be deployed (e.g. frames too large).
     #[error("{0}")]
     Config(String),
+    /// The Noise handshake could not be set up (its library refused the parameters, or the
+    /// random source failed).
+    #[error("{0}")]
+    Handshake(String),
     /// The operating system's random source failed.
     #[error("random source: {0}")]
     Random(String),

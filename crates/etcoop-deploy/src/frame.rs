@@ -1,10 +1,12 @@
 //! The datagram: a 32-byte versioned header (sent in clear, authenticated as associated data),
-//! the payload encrypted with XChaCha20-Poly1305, and the 16-byte Poly1305 tag.
+//! the payload encrypted with XChaCha20-Poly1305 under the session's key for its direction
+//! (from the Noise handshake, [`crate::handshake`]), and the 16-byte Poly1305 tag. The two
+//! handshake frames carry a Noise message instead (same layout: header, 64 bytes, 16-byte tag).
 //!
 //! ```text
 //! offset size field
 //!  0     2    magic "EC" (0x45 0x43)
-//!  2     1    version (1)
+//!  2     1    version (2)
 //!  3     1    kind (Kind)
 //!  4     1    direction: 1 = plant → controller, 2 = controller → plant
 //!  5     1    flags (0; anything else is rejected)
@@ -27,7 +29,7 @@ use serde::Serialize;
 /// Magic bytes at offset 0.
 pub const MAGIC: [u8; 2] = *b"EC";
 /// Frame format version.
-pub const VERSION: u8 = 1;
+pub const VERSION: u8 = 2;
 /// Header bytes.
 pub const HEADER_LEN: usize = 32;
 /// Poly1305 tag bytes.
@@ -64,6 +66,10 @@ impl Direction {
 pub enum Kind {
     /// Controller asks to join (scenario fingerprint, mode, dimensions, names).
     Hello = 0x01,
+    /// The controller's Noise handshake message (`psk, e`).
+    HandshakeInit = 0x05,
+    /// The plant's Noise handshake message (`e, ee`).
+    HandshakeResponse = 0x06,
     /// Plant accepts a Hello (carries the plant's session id in the header).
     Welcome = 0x02,
     /// Plant refuses a Hello (reason text).
@@ -92,11 +98,13 @@ pub enum Kind {
 
 impl Kind {
     /// Every kind, in code order.
-    pub const ALL: [Kind; 13] = [
+    pub const ALL: [Kind; 15] = [
         Kind::Hello,
         Kind::Welcome,
         Kind::Refuse,
         Kind::Ready,
+        Kind::HandshakeInit,
+        Kind::HandshakeResponse,
         Kind::Sensor,
         Kind::Torque,
         Kind::Hold,
@@ -116,9 +124,12 @@ impl Kind {
     /// The direction frames of this kind travel.
     pub fn direction(self) -> Direction {
         match self {
-            Kind::Welcome | Kind::Refuse | Kind::Sensor | Kind::End | Kind::ByeAck => {
-                Direction::PlantToController
-            }
+            Kind::Welcome
+            | Kind::Refuse
+            | Kind::HandshakeResponse
+            | Kind::Sensor
+            | Kind::End
+            | Kind::ByeAck => Direction::PlantToController,
             _ => Direction::ControllerToPlant,
         }
     }
@@ -130,6 +141,8 @@ impl Kind {
             Kind::Welcome => "welcome",
             Kind::Refuse => "refuse",
             Kind::Ready => "ready",
+            Kind::HandshakeInit => "handshake-init",
+            Kind::HandshakeResponse => "handshake-response",
             Kind::Sensor => "sensor",
             Kind::Torque => "torque",
             Kind::Hold => "hold",
@@ -267,7 +280,7 @@ impl Header {
     }
 }
 
-/// The AEAD with the pre-shared key.
+/// The AEAD with one direction's session key.
 #[derive(Clone)]
 pub struct Sealer {
     aead: XChaCha20Poly1305,
@@ -286,7 +299,7 @@ fn nonce_of(header: &[u8]) -> XNonce {
 }
 
 impl Sealer {
-    /// The AEAD keyed with `key`.
+    /// The AEAD keyed with `key` (a session key from the handshake's split()).
     pub fn new(key: &[u8; 32]) -> Self {
         Sealer {
             aead: XChaCha20Poly1305::new(&(*key).into()),

@@ -6,10 +6,11 @@
 //! [`plant::RemotePort`] as its `ControllerPort`; the controller side reuses
 //! `etcoop_sim::simulation::ControllerSide`. There is no second loop.
 //!
-//! - [`frame`]: the versioned header and the XChaCha20-Poly1305 seal;
+//! - [`handshake`]: the key agreement, Noise `NNpsk0` over the pre-shared key (crate `snow`);
+//! - [`frame`]: the versioned header and the XChaCha20-Poly1305 seal under the session keys;
 //! - [`message`]: the payloads;
 //! - [`replay`]: the anti-replay window;
-//! - [`key`]: the pre-shared key file;
+//! - [`key`]: the pre-shared key file (the handshake's PSK);
 //! - [`impair`]: seeded sending-side fault injection;
 //! - [`endpoint`]: socket, session, counters;
 //! - [`plant`]: `etcoop serve-plant`; [`mod@control`]: `etcoop control`.
@@ -25,6 +26,7 @@ pub mod endpoint;
 pub mod error;
 pub mod frame;
 pub mod fuzzing;
+pub mod handshake;
 pub mod impair;
 pub mod key;
 pub mod message;
@@ -34,6 +36,7 @@ pub mod stats;
 
 pub use control::{control, ControlOptions, ControlOutcome, ControlRun};
 pub use error::DeployError;
+pub use handshake::KeyLog;
 pub use impair::Impairment;
 pub use key::{read_key_file, write_key_file, Key};
 pub use message::Mode;

@@ -156,6 +156,11 @@ pub enum Message {
     Refuse(String),
     /// Session confirmed.
     Ready,
+    /// A checked Noise handshake-init (the plant answers it with its response). It has no
+    /// transport payload: the gate reads the Noise message itself.
+    HandshakeInit,
+    /// A checked Noise handshake response (the controller's session keys are set).
+    HandshakeResponse,
     /// See [`Sensor`].
     Sensor(Sensor),
     /// A torque command.
@@ -193,6 +198,8 @@ impl Message {
             Message::Welcome { .. } => Kind::Welcome,
             Message::Refuse(_) => Kind::Refuse,
             Message::Ready => Kind::Ready,
+            Message::HandshakeInit => Kind::HandshakeInit,
+            Message::HandshakeResponse => Kind::HandshakeResponse,
             Message::Sensor(_) => Kind::Sensor,
             Message::Torque(_) => Kind::Torque,
             Message::Hold(_) => Kind::Hold,
@@ -227,7 +234,13 @@ impl Message {
                 w.u8(*mode as u8);
             }
             Message::Refuse(s) | Message::Abort(s) => w.str16(s, MAX_TEXT),
-            Message::Ready | Message::Heartbeat | Message::ByeAck => {}
+            // The handshake frames carry a Noise message, never this encoding; the decoder
+            // refuses it for them.
+            Message::Ready
+            | Message::Heartbeat
+            | Message::ByeAck
+            | Message::HandshakeInit
+            | Message::HandshakeResponse => {}
             Message::Sensor(s) => {
                 w.u64(s.k);
                 w.f64(s.t);
@@ -322,6 +335,11 @@ impl Message {
             Kind::Refuse => Message::Refuse(r.str16(MAX_TEXT)?),
             Kind::Abort => Message::Abort(r.str16(MAX_TEXT)?),
             Kind::Ready => Message::Ready,
+            Kind::HandshakeInit | Kind::HandshakeResponse => {
+                return Err(PayloadError(
+                    "a handshake frame carries a Noise message, not a payload",
+                ))
+            }
             Kind::Heartbeat => Message::Heartbeat,
             Kind::ByeAck => Message::ByeAck,
             Kind::Sensor => {

@@ -19,6 +19,7 @@
 use crate::endpoint::{Counters, Endpoint};
 use crate::error::DeployError;
 use crate::frame::{Direction, Kind};
+use crate::handshake::KeyLog;
 use crate::impair::{Impairer, Impairment};
 use crate::key::Key;
 use crate::message::{Dims, EndStatus, Hello, Message, Mode, Sensor};
@@ -58,6 +59,9 @@ pub struct PlantOptions {
     pub wall_time: bool,
     /// Set by Ctrl-C.
     pub stop: Arc<AtomicBool>,
+    /// Diagnostics and tests only: receives this side's ephemeral handshake secrets
+    /// ([`KeyLog`]). `None` in the CLI.
+    pub key_log: Option<KeyLog>,
 }
 
 /// How a started run ended.
@@ -427,9 +431,9 @@ pub fn serve_plant(
         opts.listen,
         &opts.key.0,
         Direction::PlantToController,
-        true,
         dims,
         impair,
+        opts.key_log.clone(),
     )?;
     let local = ep.local_addr().map_err(|e| DeployError::Socket {
         what: "reading the address of",
@@ -438,7 +442,8 @@ pub fn serve_plant(
     })?;
     on_listen(local);
 
-    // Handshake: Hello → Welcome (or Refuse), then the controller's Ready binds the session.
+    // Handshake: the Noise init is answered by the response (the same one for every copy),
+    // Hello → Welcome (or Refuse), then the controller's Ready binds the session.
     let wait_end = Instant::now() + opts.wait;
     let mut hellos: HashMap<u64, (Hello, SocketAddr)> = HashMap::new();
     let (hello, peer) = loop {
@@ -453,6 +458,7 @@ pub fn serve_plant(
             continue;
         };
         match inc.msg {
+            Message::HandshakeInit => ep.send_response(inc.src, inc.header.sender),
             Message::Hello(h) => match check_hello(&h, fp, mode, dims) {
                 Ok(()) => {
                     ep.send_to(
@@ -674,6 +680,7 @@ fn deployment_json(
         "peer_stop_reason": match outcome { Outcome::PeerStopped(r) => Some(r.clone()), _ => None },
         "protocol": {
             "frame_version": crate::frame::VERSION,
+            "handshake": crate::handshake::PROTOCOL,
             "aead": "XChaCha20-Poly1305",
             "replay_window": crate::replay::WINDOW,
         },

@@ -88,6 +88,7 @@ pub fn serve(
         wait: seconds("--wait", wait)?,
         wall_time,
         stop: ctrl_c(),
+        key_log: None,
     };
     let t0 = Instant::now();
     let served = serve_plant(
@@ -183,6 +184,7 @@ pub fn control_cmd(common: Common, connect: &str) -> Result<ExitCode> {
         impair: Impairment::parse(&common.impair)?,
         timeout: seconds("--timeout", common.timeout)?,
         stop: ctrl_c(),
+        key_log: None,
     };
     let run = control(&c, &opts, &mut |m| note!("control: {m}"))?;
     let r = &run.report;
