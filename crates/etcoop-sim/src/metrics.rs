@@ -5,26 +5,63 @@
 //! - RMS of the internal wrench error `F_I − F_Id` (force components, both arms) after `t_w`;
 //! - transmissions N (the sum of the `sent` column), `N_TT = T/dt`, bandwidth saving `1 − N/N_TT`,
 //!   bits per second `N·bits/T`;
-//! - inter-event times (differences of the transmission instants): min, mean, max and a
-//!   histogram;
+//! - inter-event times: the gaps between consecutive rows with a transmission, counted as whole
+//!   numbers of samples (rows sit on the sample grid `t_k = k·dt`, so `k = round(t/dt)` is exact
+//!   and the gaps are integers whatever the float noise in `t`): min, mean, max (gap × dt) and
+//!   a histogram of the integer gaps ([`InterEvent`]);
 //! - torque sign-change rate: sign changes of the torque increments per joint per second
 //!   (a chattering indicator).
 use crate::trace::Trace;
 use serde::Serialize;
 
-/// Inter-event statistics.
+/// Inter-event statistics, from the gaps `g` (whole numbers of samples) between consecutive
+/// rows with a transmission.
+///
+/// The histogram has one bin per gap length from the smallest gap `g_min` to the largest
+/// `g_max` when there are at most `hist_bins` of them; otherwise each bin holds `w =
+/// ⌈(g_max − g_min + 1)/hist_bins⌉` consecutive lengths. Bin `b` counts the gaps of `g_min + b·w`
+/// … `g_min + (b+1)·w − 1` samples; its edges are half a sample outside them, `(g_min + b·w −
+/// ½)·dt`, so a gap time `g·dt` is never on an edge and a reader re-binning the times of
+/// trace.csv with these edges gets the same counts.
 #[derive(Clone, Debug, Default, Serialize, PartialEq)]
 pub struct InterEvent {
-    /// Smallest inter-event time, s.
+    /// Smallest inter-event time `g_min·dt`, s.
     pub min_s: f64,
-    /// Mean, s.
+    /// Mean `(Σg / count)·dt`, s.
     pub mean_s: f64,
-    /// Largest, s.
+    /// Largest `g_max·dt`, s.
     pub max_s: f64,
-    /// Histogram bin edges, s (bins + 1 values).
+    /// Histogram bin edges, s (bins + 1 values, at half samples).
     pub hist_edges_s: Vec<f64>,
-    /// Counts per bin.
+    /// Gaps per bin.
     pub hist_counts: Vec<u64>,
+}
+
+impl InterEvent {
+    /// The statistics of the gaps `gaps` (samples, each ≥ 1) at sample period `dt` with at
+    /// most `hist_bins` bins (default when `gaps` is empty).
+    pub fn from_gaps(gaps: &[u64], dt: f64, hist_bins: usize) -> Self {
+        let (Some(&gmin), Some(&gmax)) = (gaps.iter().min(), gaps.iter().max()) else {
+            return InterEvent::default();
+        };
+        let span = gmax - gmin + 1;
+        let width = span.div_ceil(hist_bins.max(1) as u64);
+        let bins = span.div_ceil(width) as usize;
+        let mut counts = vec![0u64; bins];
+        for g in gaps {
+            counts[((g - gmin) / width) as usize] += 1;
+        }
+        let total: u64 = gaps.iter().sum();
+        InterEvent {
+            min_s: gmin as f64 * dt,
+            mean_s: total as f64 / gaps.len() as f64 * dt,
+            max_s: gmax as f64 * dt,
+            hist_edges_s: (0..=bins as u64)
+                .map(|b| ((gmin + b * width) as f64 - 0.5) * dt)
+                .collect(),
+            hist_counts: counts,
+        }
+    }
 }
 
 /// The comparison metrics of one run.
@@ -98,9 +135,9 @@ pub fn compute(trace: &Trace, dt: f64, window: f64, bits: u32, hist_bins: usize)
     let sent = trace.col_index("sent");
     m.iav_torque = vec![0.0; tau.len()];
     let (mut fi2, mut fi2_w, mut nw, mut nfi) = (0.0, 0.0, 0usize, 0usize);
-    // Rows with a transmission (inter-event times are at row resolution) and the count of
-    // transmissions (a row may carry several with continuous evaluation).
-    let mut tx_times = Vec::new();
+    // Sample indices of the rows with a transmission (inter-event times are at row resolution)
+    // and the count of transmissions (a row may carry several with continuous evaluation).
+    let mut tx_rows: Vec<u64> = Vec::new();
     let mut n_tx = 0u64;
     for r in 0..n {
         let row = trace.row(r);
@@ -126,7 +163,7 @@ pub fn compute(trace: &Trace, dt: f64, window: f64, bits: u32, hist_bins: usize)
         }
         if let Some(i) = sent {
             if row[i] > 0.5 {
-                tx_times.push(t);
+                tx_rows.push((t / dt).round().max(0.0) as u64);
                 n_tx += row[i].round() as u64;
             }
         }
@@ -153,25 +190,11 @@ pub fn compute(trace: &Trace, dt: f64, window: f64, bits: u32, hist_bins: usize)
     } else {
         0.0
     };
-    let iet: Vec<f64> = tx_times.windows(2).map(|w| w[1] - w[0]).collect();
-    if !iet.is_empty() {
-        let min = iet.iter().cloned().fold(f64::INFINITY, f64::min);
-        let max = iet.iter().cloned().fold(0.0, f64::max);
-        let bins = hist_bins.max(1);
-        let width = ((max - min) / bins as f64).max(dt);
-        let mut counts = vec![0u64; bins];
-        for v in &iet {
-            let b = (((v - min) / width) as usize).min(bins - 1);
-            counts[b] += 1;
-        }
-        m.inter_event = InterEvent {
-            min_s: min,
-            mean_s: iet.iter().sum::<f64>() / iet.len() as f64,
-            max_s: max,
-            hist_edges_s: (0..=bins).map(|b| min + b as f64 * width).collect(),
-            hist_counts: counts,
-        };
-    }
+    let gaps: Vec<u64> = tx_rows
+        .windows(2)
+        .map(|w| w[1].saturating_sub(w[0]))
+        .collect();
+    m.inter_event = InterEvent::from_gaps(&gaps, dt, hist_bins);
     // Chattering: sign changes of Δτ per joint per second.
     if n > 2 && !tau.is_empty() {
         let mut changes = 0usize;

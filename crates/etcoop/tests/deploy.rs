@@ -2,7 +2,8 @@
 //! processes over authenticated UDP (docs/deploy.md).
 //!
 //! - lockstep: the pair's trace.csv equals `etcoop run` of the same scenario at this commit,
-//!   byte for byte, also with an adversary in the path (replays, bit flips, truncations, random
+//!   byte for byte but for the run's parameter-estimate columns `lambda_*` (Λ̂ lives in the
+//!   controller program, so the plant's trace has none; docs/outputs.md), also with an adversary in the path (replays, bit flips, truncations, random
 //!   datagrams in both directions: every one counted as rejected) and under sending-side loss,
 //!   duplication, delay and reordering;
 //! - real time under 40 % loss: stable, and the torque datagrams on the wire are exactly the
@@ -212,8 +213,29 @@ fn lockstep_pair(
     out
 }
 
+/// `trace.csv` of `etcoop run` in `dir` without its `lambda_*` columns (the estimates Λ̂ and
+/// their truth, which a plant serving a remote controller does not have), as bytes.
+fn run_trace_without_estimates(dir: &Path) -> Vec<u8> {
+    let text = std::fs::read_to_string(dir.join("trace.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let keep: Vec<bool> = header.iter().map(|c| !c.starts_with("lambda_")).collect();
+    let mut out = String::with_capacity(text.len());
+    for line in std::iter::once(header.join(",")).chain(lines.map(str::to_string)) {
+        let cells: Vec<&str> = line
+            .split(',')
+            .zip(&keep)
+            .filter(|(_, k)| **k)
+            .map(|(c, _)| c)
+            .collect();
+        out.push_str(&cells.join(","));
+        out.push('\n');
+    }
+    out.into_bytes()
+}
+
 fn assert_same_trace(a: &Path, b: &Path) {
-    let x = std::fs::read(a.join("trace.csv")).unwrap();
+    let x = run_trace_without_estimates(a);
     let y = std::fs::read(b.join("trace.csv")).unwrap();
     assert!(x.len() > 1000);
     assert!(
@@ -303,7 +325,7 @@ fn a_diverging_lockstep_run_exits_as_run_does_with_the_same_partial_trace() {
     );
     let (cc, pc) = (c.wait(60), p.wait(60));
     assert_eq!((pc, cc), (rc, rc), "{}\n{}", p.stderr(), c.stderr());
-    let x = std::fs::read(r.join("trace.csv")).unwrap();
+    let x = run_trace_without_estimates(&r);
     let y = std::fs::read(out.join("trace.csv")).unwrap();
     assert!(x == y, "partial trace.csv differs");
     let (s, rs) = (summary(&out), summary(&r));

@@ -234,6 +234,14 @@ impl Controller for Backstepping {
         Some(&self.sig)
     }
 
+    fn estimate_names(&self) -> Vec<String> {
+        self.reg.names().to_vec()
+    }
+
+    fn estimate_truth(&self, plant: &crate::plant_kind::PlantKind) -> Option<Vec<f64>> {
+        super::regressor::planar_truth(&self.reg, plant)
+    }
+
     fn update(
         &mut self,
         m: &Measurement,

@@ -157,4 +157,17 @@ pub trait Controller: Send {
     fn signals(&self) -> Option<&TriggerSignals> {
         None
     }
+    /// Names of the parameter estimates Λ̂, the state part `lambda_hat`, in its order (the
+    /// trace's `lambda_hat_{name}` columns, docs/outputs.md); empty for a law that does not
+    /// adapt.
+    fn estimate_names(&self) -> Vec<String> {
+        Vec::new()
+    }
+    /// The true value of each estimate from the plant's own parameters (`plant`: the true
+    /// model and disturbance), in the order of [`Controller::estimate_names`]; `None` when the
+    /// estimates have no constant truth (the lumped regressor's torques) or the law does not
+    /// adapt.
+    fn estimate_truth(&self, _plant: &crate::plant_kind::PlantKind) -> Option<Vec<f64>> {
+        None
+    }
 }

@@ -514,3 +514,15 @@ impl Regressor {
         self.phi.norm_squared()
     }
 }
+
+/// The true Λ of a planar plant in `reg`'s layout ([`Regressor::parameters`] of the plant's
+/// model and disturbance); `None` for the lumped regressor (its estimates are torques, not
+/// constants) or a plant that is not planar.
+pub fn planar_truth(reg: &Regressor, plant: &crate::plant_kind::PlantKind) -> Option<Vec<f64>> {
+    match plant {
+        crate::plant_kind::PlantKind::Planar(p) if reg.kind() == RegressorKind::Cooperative => {
+            Some(reg.parameters(&p.model, Some(&p.disturbance)))
+        }
+        _ => None,
+    }
+}

@@ -305,6 +305,21 @@ impl Controller for SpatialBackstepping {
         Some(&self.sig)
     }
 
+    fn estimate_names(&self) -> Vec<String> {
+        super::spatial_task_space::parameter_names(&self.ts.belief)
+    }
+
+    fn estimate_truth(&self, plant: &crate::plant_kind::PlantKind) -> Option<Vec<f64>> {
+        use crate::plant_kind::PlantKind;
+        let model = match plant {
+            PlantKind::Spatial(p) => &p.model,
+            PlantKind::Rapier(p) => &p.exact.model,
+            PlantKind::Planar(_) => return None,
+        };
+        let truth = super::spatial_task_space::system_parameters(model);
+        (truth.len() == self.theta0.len()).then_some(truth)
+    }
+
     fn update(
         &mut self,
         m: &Measurement,

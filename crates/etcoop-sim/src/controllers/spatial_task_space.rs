@@ -21,7 +21,7 @@ use etcoop_model::spatial::algorithms::reduced_model::{
     spatial_reduced_model, SpatialReducedData, TaskChart,
 };
 use etcoop_model::spatial::algorithms::regressor::{
-    arm_regressor, body_parameters, inertia_basis, BODY_PARAMS,
+    arm_regressor, body_parameters, inertia_basis, BODY_PARAMS, BODY_PARAM_NAMES,
 };
 use etcoop_model::spatial::se3::{quat_to_rotation, Pose, Vec3};
 use etcoop_model::spatial::{SpatialSystem, SpatialSystemData};
@@ -102,24 +102,7 @@ impl SpatialTaskSpace {
 
     /// The belief's parameter vector Λ in the regressor's layout.
     pub fn belief_parameters(&self) -> Vec<f64> {
-        let mut p = Vec::with_capacity(self.n_params());
-        for a in &self.belief.arms {
-            for b in &a.bodies {
-                p.extend(body_parameters(b));
-            }
-        }
-        let o = &self.belief.object;
-        let i = &o.inertia;
-        p.extend([
-            o.mass,
-            i[(0, 0)],
-            i[(1, 1)],
-            i[(2, 2)],
-            i[(0, 1)],
-            i[(0, 2)],
-            i[(1, 2)],
-        ]);
-        p
+        system_parameters(&self.belief)
     }
 
     /// Evaluate the belief at the measured state.
@@ -333,4 +316,47 @@ impl SpatialTaskSpace {
             o += n;
         }
     }
+}
+
+/// Λ of a system in the regressor's layout: per arm and body `(m, I_xx, I_yy, I_zz, I_xy,
+/// I_xz, I_yz, Ge² I_m)` ([`body_parameters`]), then the object's `(m, I_xx, I_yy, I_zz, I_xy,
+/// I_xz, I_yz)` (inertia about its centre of mass, object frame). Of the belief: the
+/// controller's initial estimate; of the plant's model: the truth.
+pub fn system_parameters(system: &SpatialSystem) -> Vec<f64> {
+    let mut p = Vec::new();
+    for a in &system.arms {
+        for b in &a.bodies {
+            p.extend(body_parameters(b));
+        }
+    }
+    let o = &system.object;
+    let i = &o.inertia;
+    p.extend([
+        o.mass,
+        i[(0, 0)],
+        i[(1, 1)],
+        i[(2, 2)],
+        i[(0, 1)],
+        i[(0, 2)],
+        i[(1, 2)],
+    ]);
+    p
+}
+
+/// Names of [`system_parameters`]: `{p}{a}_{j}` for arm a, joint (body) j and `p` of
+/// `BODY_PARAM_NAMES` (`m`, `Ixx`, …, `armature`), then `m_o`, `Ixx_o`, `Iyy_o`, `Izz_o`,
+/// `Ixy_o`, `Ixz_o`, `Iyz_o`.
+pub fn parameter_names(system: &SpatialSystem) -> Vec<String> {
+    let mut n = Vec::new();
+    for (a, arm) in system.arms.iter().enumerate() {
+        for j in 0..arm.bodies.len() {
+            for p in BODY_PARAM_NAMES {
+                n.push(format!("{p}{}_{}", a + 1, j + 1));
+            }
+        }
+    }
+    for p in ["m", "Ixx", "Iyy", "Izz", "Ixy", "Ixz", "Iyz"] {
+        n.push(format!("{p}_o"));
+    }
+    n
 }

@@ -41,7 +41,9 @@ pub struct ControllerCounters {
     pub evaluations: u64,
     /// Frames the trigger sent.
     pub transmissions: u64,
-    /// Smallest time between two transmissions, s (`+inf` with fewer than two).
+    /// Smallest time between two transmissions, s (`+inf` with fewer than two): a whole
+    /// number of control periods times the period when the evaluations sit on the grid
+    /// `t = k·dt` (they do in the loop), else the difference of the times.
     pub min_inter_event: f64,
 }
 
@@ -59,6 +61,19 @@ pub trait ControllerPort: Send {
     fn trigger_name(&self) -> String;
     /// Counters so far.
     fn counters(&self) -> ControllerCounters;
+    /// The parameter estimates Λ̂ the controller holds now (`None`: a law that does not adapt,
+    /// or a port that cannot see them).
+    fn estimates(&self) -> Option<&[f64]> {
+        None
+    }
+    /// Names of the estimates ([`Controller::estimate_names`]; empty without [`Self::estimates`]).
+    fn estimate_names(&self) -> Vec<String> {
+        Vec::new()
+    }
+    /// Their true values on `plant` ([`Controller::estimate_truth`]).
+    fn estimate_truth(&self, _plant: &crate::plant_kind::PlantKind) -> Option<Vec<f64>> {
+        None
+    }
 }
 
 /// Controller, trigger and their state, in process.
@@ -69,10 +84,13 @@ pub struct ControllerSide {
     xc: Vec<f64>,
     xt: Vec<f64>,
     parts: Vec<StatePart>,
+    /// Where Λ̂ is in `xc`, when the controller names its estimates.
+    estimates: Option<std::ops::Range<usize>>,
     tau_cmd: Vec<f64>,
     tau_sent: Vec<f64>,
     seq: u64,
-    last_tx: Option<f64>,
+    /// Time of the last transmission and its index on the evaluation grid (`None` off it).
+    last_tx: Option<(f64, Option<u64>)>,
     counters: ControllerCounters,
 }
 
@@ -89,6 +107,12 @@ impl ControllerSide {
         controller.init_state(&mut xc);
         let xt = vec![0.0; trigger.state_len()];
         let parts = controller.state_parts();
+        let names = controller.estimate_names().len();
+        let estimates = parts
+            .iter()
+            .find(|p| p.name == "lambda_hat")
+            .map(|p| p.range.clone())
+            .filter(|r| names > 0 && r.len() == names && r.end <= xc.len());
         ControllerSide {
             controller,
             trigger,
@@ -96,6 +120,7 @@ impl ControllerSide {
             xc,
             xt,
             parts,
+            estimates,
             tau_cmd: vec![0.0; nj],
             tau_sent: vec![0.0; nj],
             seq: 0,
@@ -151,6 +176,15 @@ impl ControllerSide {
     }
 }
 
+/// `k` with `t = k·dt` (to 1e-9 of a period), or `None` off the grid: the loop evaluates at
+/// `t_k = k·dt`, so inter-event times are whole numbers of periods, free of the float noise of
+/// `t_b − t_a`.
+fn grid_index(t: f64, dt: f64) -> Option<u64> {
+    let x = t / dt;
+    let k = x.round();
+    (dt > 0.0 && k >= 0.0 && (x - k).abs() <= 1e-9).then_some(k as u64)
+}
+
 impl ControllerPort for ControllerSide {
     fn evaluate(&mut self, input: &ControllerInput) -> Result<Decision, SimError> {
         let t = input.t;
@@ -187,10 +221,15 @@ impl ControllerPort for ControllerSide {
         self.seq += 1;
         self.tau_sent.copy_from_slice(&self.tau_cmd);
         self.counters.transmissions += 1;
-        if let Some(tl) = self.last_tx {
-            self.counters.min_inter_event = self.counters.min_inter_event.min(t - tl);
+        let k = grid_index(t, input.dt);
+        if let Some((tl, kl)) = self.last_tx {
+            let gap = match (kl, k) {
+                (Some(a), Some(b)) => b.saturating_sub(a) as f64 * input.dt,
+                _ => t - tl,
+            };
+            self.counters.min_inter_event = self.counters.min_inter_event.min(gap);
         }
-        self.last_tx = Some(t);
+        self.last_tx = Some((t, k));
         Ok(Decision::Send)
     }
 
@@ -214,5 +253,24 @@ impl ControllerPort for ControllerSide {
 
     fn counters(&self) -> ControllerCounters {
         self.counters
+    }
+
+    fn estimates(&self) -> Option<&[f64]> {
+        self.estimates.clone().map(|r| &self.xc[r])
+    }
+
+    fn estimate_names(&self) -> Vec<String> {
+        if self.estimates.is_some() {
+            self.controller.estimate_names()
+        } else {
+            Vec::new()
+        }
+    }
+
+    fn estimate_truth(&self, plant: &crate::plant_kind::PlantKind) -> Option<Vec<f64>> {
+        let n = self.estimates.as_ref()?.len();
+        self.controller
+            .estimate_truth(plant)
+            .filter(|t| t.len() == n)
     }
 }

@@ -294,6 +294,10 @@ impl<C: ControllerPort> Simulation<C> {
         let k = self.k;
         let t = k as f64 * self.period;
         let last = k == self.n_steps;
+        // Λ̂ as the controller holds it when t_k begins (before a job at t_k updates it).
+        if let Some(e) = self.ctrl.estimates() {
+            self.plant.hold_estimates(e);
+        }
         let stash = self.kernels.as_mut().and_then(|kl| kl.io.stash.take());
         self.kernel_instant(t, stash)?;
         self.plant.integrate_to(t)?;

@@ -61,7 +61,7 @@ pub use controller_side::{
     ControllerCounters, ControllerInput, ControllerPort, ControllerSide, Decision,
 };
 pub use link::{payload_bits, Link, Route};
-pub use plant_side::PlantSide;
+pub use plant_side::{EstimateColumns, PlantSide};
 pub use record::trace_columns;
 
 use crate::config::RunConfig;
@@ -201,7 +201,11 @@ impl<C: ControllerPort> Simulation<C> {
         let plant: PlantKind = plant.into();
         let nj = plant.nj();
         let k3 = plant.wrench_len();
-        let plant = PlantSide::new(plant, &cfg, ctrl.signals().is_some())?;
+        let estimates = EstimateColumns {
+            names: ctrl.estimate_names(),
+            truth: ctrl.estimate_truth(&plant),
+        };
+        let plant = PlantSide::new(plant, &cfg, ctrl.signals().is_some(), &estimates)?;
         let link = Link::new(channel, nj, k3, cfg.sensors.link);
         let (period, record_every, n_steps) = cfg.schedule();
         let kernels = match &cfg.kernels {
@@ -300,6 +304,15 @@ impl<C: ControllerPort> Simulation<C> {
             self.deliver(&d);
         }
         let reference: Option<Reference> = self.cfg.reference.as_ref().map(|r| r.eval(t));
+        // (#[allow]: `%` rather than `is_multiple_of`, which needs rustc 1.87 > the declared 1.82.)
+        #[allow(clippy::manual_is_multiple_of)]
+        let record = k % self.record_every == 0;
+        if record {
+            // Λ̂(t_k), the estimates this sample's torque is computed with.
+            if let Some(e) = self.ctrl.estimates() {
+                self.plant.hold_estimates(e);
+            }
+        }
         // 2.–4. controller, trigger, transmit
         if !last {
             let m = self
@@ -324,9 +337,6 @@ impl<C: ControllerPort> Simulation<C> {
             self.deliver(&d);
         }
         // 6. record
-        // (`%` rather than `is_multiple_of`, which needs rustc 1.87 > the declared 1.82.)
-        #[allow(clippy::manual_is_multiple_of)]
-        let record = k % self.record_every == 0;
         if record {
             self.plant.record(reference.as_ref(), self.ctrl.signals())?;
         }

@@ -39,21 +39,48 @@ pub struct PlantSide {
     /// The held torque before the last offer (to keep the evaluation when a new command
     /// carries the same bits).
     tau_prev: Vec<f64>,
+    /// The Λ̂ columns: the estimates for the next row ([`PlantSide::hold_estimates`]) and their
+    /// truth (empty without truth columns); both empty for a law that does not adapt.
+    est: Vec<f64>,
+    est_truth: Vec<f64>,
+}
+
+/// The parameter-estimate columns of a trace (docs/outputs.md): `lambda_hat_{name}` for each
+/// estimate and, when known, `lambda_true_{name}` with its constant true value.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct EstimateColumns {
+    /// Parameter names ([`crate::controllers::Controller::estimate_names`]).
+    pub names: Vec<String>,
+    /// True values, one per name (`None`: no truth columns).
+    pub truth: Option<Vec<f64>>,
 }
 
 impl PlantSide {
     /// The plant at the run's initial state (`cfg.x0`, `cfg.v0`), holding zero torque, with an
     /// empty trace sized for the whole run. Fails for an unreachable or singular start.
+    ///
+    /// `estimates` adds the Λ̂ columns after the plant's (none when its names are empty).
     pub fn new(
         plant: impl Into<PlantKind>,
         cfg: &RunConfig,
         with_signals: bool,
+        estimates: &EstimateColumns,
     ) -> Result<Self, SimError> {
         let mut plant = plant.into();
         let y = plant.initial_state(cfg)?;
         let nj = plant.nj();
         let k3 = plant.wrench_len();
-        let names = plant.trace_columns(cfg.reference.is_some(), with_signals);
+        let mut names = plant.trace_columns(cfg.reference.is_some(), with_signals);
+        let p = estimates.names.len();
+        let truth = estimates
+            .truth
+            .clone()
+            .filter(|t| t.len() == p)
+            .unwrap_or_default();
+        names.extend(estimates.names.iter().map(|n| format!("lambda_hat_{n}")));
+        if !truth.is_empty() {
+            names.extend(estimates.names.iter().map(|n| format!("lambda_true_{n}")));
+        }
         let trace = Trace::new(names, cfg.rows());
         let row = vec![0.0; trace.ncols()];
         Ok(PlantSide {
@@ -71,7 +98,18 @@ impl PlantSide {
             evaluated: false,
             checked: false,
             tau_prev: vec![0.0; nj],
+            est: vec![0.0; p],
+            est_truth: truth,
         })
+    }
+
+    /// The estimates Λ̂ the next row records (copied; ignored when their length is not that
+    /// of the columns). The loop calls it before the controller updates, so row k holds the
+    /// Λ̂ that computed the torque of t_k.
+    pub fn hold_estimates(&mut self, estimates: &[f64]) {
+        if estimates.len() == self.est.len() {
+            self.est.copy_from_slice(estimates);
+        }
     }
 
     /// Make `plant.ws` hold the evaluation at `(t, y, held τ)` and check it against the
@@ -162,6 +200,13 @@ impl PlantSide {
             sig: signals,
         };
         self.plant.fill_row(&mut self.row, &self.y, &rec);
+        let base = self.row.len() - self.est.len() - self.est_truth.len();
+        for (dst, v) in self.row[base..]
+            .iter_mut()
+            .zip(self.est.iter().chain(&self.est_truth))
+        {
+            *dst = if *v == 0.0 { 0.0 } else { *v };
+        }
         // Never write a non-finite value: a row that has one ends the run (outputs.md).
         if let Some(c) = self.row.iter().position(|v| !v.is_finite()) {
             return Err(SimError::Diverged {
