@@ -4,7 +4,7 @@
 #   2. the Python package crates/etcoop-py: `pip install ./crates/etcoop-py` (maturin, PEP 517)
 #      in a fresh virtualenv, then its pytest suite (parity with the CLI built by step 1, custom
 #      Python blocks, sweeps on rayon, a process pool, a 2-worker Dask LocalCluster and Ray,
-#      the examples).
+#      the examples, every code block of docs/python.md, mypy on examples/python).
 #   3. the 3-D replay checked by rerun's own CLI: target/debug/etcoop-replay writes paper-3d's
 #      .rrd, `rerun rrd verify` (rerun-sdk==0.36.3 from PyPI, the CLI only: --no-deps) loads it.
 # Needs the Rust toolchain, python3 (>= 3.9, with venv and pip) and PyPI. PYTHON=... picks the
@@ -42,8 +42,10 @@ export PIP_DISABLE_PIP_VERSION_CHECK=1
 start=$(date +%s)
 "$work/venv/bin/pip" install --quiet ./crates/etcoop-py
 echo "pip install ./crates/etcoop-py: $(( $(date +%s) - start )) s"
-echo "== pip install pytest pandas dask[distributed] matplotlib ray"
-"$work/venv/bin/pip" install --quiet pytest pandas "dask[distributed]" matplotlib
+echo "== pip install pytest pandas dask[distributed] matplotlib tqdm mypy ray"
+# mypy: tests/test_typing.py checks examples/python against the stubs (skipped without it);
+# tqdm: test_notebook.py draws one real bar (the rest use a stand-in).
+"$work/venv/bin/pip" install --quiet pytest pandas "dask[distributed]" matplotlib tqdm mypy
 # Ray has wheels for fewer Python versions: without it, its one test is reported as skipped.
 "$work/venv/bin/pip" install --quiet ray || echo "ray is not installable here: test_ray is skipped"
 

@@ -11,6 +11,7 @@ held one by more than a threshold. The loop is stepped by hand to show the state
 from __future__ import annotations
 
 import argparse
+from typing import Optional
 
 import numpy as np
 
@@ -33,7 +34,9 @@ class ObjectPD:
         self.Mo = np.diag([model.object_mass, model.object_mass, model.object_inertia])
         self.Go = model.gravity_wrench()
 
-    def update(self, m: etcoop.Measurement, r: etcoop.Reference) -> np.ndarray:
+    def update(self, m: etcoop.Measurement, r: Optional[etcoop.Reference]) -> np.ndarray:
+        if r is None:
+            raise ValueError("ObjectPD tracks a reference: the scenario needs a [reference]")
         w = self.Mo @ r.a + self.kp * (r.x - m.xo) + self.kd * (r.v - m.xod) + self.Go
         F = np.linalg.pinv(self.model.grasp_map(m.xo)) @ w
         tau, o = [], 0

@@ -41,7 +41,7 @@ def main() -> None:
         from dask.distributed import Client, LocalCluster
 
         if args.address:
-            client = Client(args.address)
+            client = Client(args.address, timeout="10s")  # OSError if no scheduler answers
         else:
             client = Client(LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                                          dashboard_address=None))

@@ -15,6 +15,7 @@ use etcoop_sim::triggers::{TriggerContext as SimContext, TriggerRule};
 use etcoop_sim::SimError;
 use numpy::PyArray1;
 use pyo3::prelude::*;
+use pyo3::types::PyBool;
 use std::sync::{Arc, Mutex};
 
 /// The first exception raised by a callback of a run.
@@ -271,6 +272,33 @@ impl Controller for PyController {
     }
 }
 
+/// The value `decide()` returned as a decision: a `bool` or a numpy boolean scalar
+/// (`numpy.bool_`, e.g. `np.max(x) > 1`); anything else (`"yes"`, `1`, `None`, an array) is a
+/// `TypeError` naming the method and the type, rather than read by its truth value.
+fn decision(out: &Bound<'_, PyAny>) -> PyResult<bool> {
+    if let Ok(b) = out.cast::<PyBool>() {
+        return Ok(b.is_true());
+    }
+    let ty = out.get_type();
+    let module = ty.module().map(|m| m.to_string()).unwrap_or_default();
+    let name = ty.name().map(|n| n.to_string()).unwrap_or_default();
+    if module == "numpy" && (name == "bool" || name == "bool_") {
+        return out.is_truthy();
+    }
+    let shown = if module.is_empty() || module == "builtins" {
+        name
+    } else {
+        format!("{module}.{name}")
+    };
+    let mut text = out.repr().map(|r| r.to_string()).unwrap_or_default();
+    if text.chars().count() > 60 {
+        text = text.chars().take(57).collect::<String>() + "...";
+    }
+    Err(pyo3::exceptions::PyTypeError::new_err(format!(
+        "trigger.decide() must return a bool (True or False; numpy.bool_ is accepted), got {shown}: {text}"
+    )))
+}
+
 /// An event-triggering rule written in Python.
 pub struct PyTrigger {
     obj: Py<PyAny>,
@@ -316,10 +344,11 @@ impl TriggerRule for PyTrigger {
     fn decide(&mut self, ctx: &SimContext, _x: &mut [f64]) -> Result<bool, SimError> {
         Python::attach(|py| {
             let call = || -> PyResult<bool> {
-                self.obj
+                let out = self
+                    .obj
                     .bind(py)
-                    .call_method1("decide", (Self::context(ctx),))?
-                    .is_truthy()
+                    .call_method1("decide", (Self::context(ctx),))?;
+                decision(&out)
             };
             match call() {
                 Ok(b) => Ok(b || ctx.first),

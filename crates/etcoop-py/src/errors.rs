@@ -97,7 +97,12 @@ pub fn field_error(py: Python<'_>, origin: &str, field: &str, message: &str) -> 
 
 /// `etcoop.SimulationError`: the run could not start.
 pub fn sim_error(py: Python<'_>, e: &SimError) -> PyErr {
-    match (e.to_string(),).into_pyobject(py) {
+    sim_error_text(py, e.to_string())
+}
+
+/// `etcoop.SimulationError` with this message.
+pub fn sim_error_text(py: Python<'_>, message: String) -> PyErr {
+    match (message,).into_pyobject(py) {
         Ok(t) => make(py, "SimulationError", t),
         Err(e) => e,
     }

@@ -4,6 +4,7 @@
 mod blocks;
 mod convert;
 mod errors;
+mod figure;
 mod model;
 mod scenario;
 mod simulation;

@@ -2,15 +2,17 @@
 //! Python, with the scenario's blocks or custom Python ones.
 use crate::blocks::{self, PyController, PyTrigger, Slot};
 use crate::convert::{array1, json_to_py, trace_to_py};
-use crate::errors::sim_error;
+use crate::errors::{sim_error, sim_error_text};
+use crate::figure::{key_figure, Format, KEY_COLUMNS};
 use crate::scenario::compiled;
 use etcoop_scenario::Compiled;
 use etcoop_sim::{RunOutput, Status};
-use numpy::PyArray1;
+use numpy::{PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::types::{PyBytes, PyDict, PyList};
+use std::collections::HashMap;
 use std::sync::Mutex;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 /// The outcome of a run: `.trace` (column → array) and `.summary` (the summary.json dict).
 #[pyclass(frozen, module = "etcoop._etcoop")]
@@ -50,17 +52,69 @@ impl RunResult {
         self.diverged
     }
 
-    /// The trace as a `pandas.DataFrame` (columns in trace.csv order). Needs pandas.
-    fn to_pandas<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let pd = py.import("pandas").map_err(|_| {
-            pyo3::exceptions::PyImportError::new_err(
-                "RunResult.to_pandas() needs pandas: pip install pandas",
-            )
+    /// The trace as a `pandas.DataFrame` indexed by time (`t`), the other columns in
+    /// trace.csv order (`df.reset_index()` has trace.csv's columns). Needs pandas (imported
+    /// here, not with the package).
+    fn to_pandas<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
+        slf.py()
+            .import("etcoop._notebook")?
+            .call_method1("to_pandas", (slf,))
+    }
+
+    /// The key figure of the run (object path against the desired one, tracking errors,
+    /// cumulative transmissions against time-triggered), drawn from the trace by the
+    /// repository's figure code: `"png"` bytes (default) or `"svg"` text as UTF-8 bytes.
+    #[pyo3(signature = (format="png"))]
+    fn figure<'py>(&self, py: Python<'py>, format: &str) -> PyResult<Bound<'py, PyBytes>> {
+        let fmt = Format::parse(format).ok_or_else(|| {
+            pyo3::exceptions::PyValueError::new_err(format!(
+                "figure(format={format:?}): expected \"png\" or \"svg\""
+            ))
         })?;
-        let kw = PyDict::new(py);
-        kw.set_item("columns", self.columns.bind(py))?;
-        pd.getattr("DataFrame")?
-            .call((self.trace.bind(py),), Some(&kw))
+        let trace = self.trace.bind(py);
+        let col = |n: &str| -> Option<Vec<f64>> {
+            let a = trace.get_item(n).ok()??;
+            let a = a.extract::<PyReadonlyArray1<f64>>().ok()?;
+            a.as_slice().ok().map(|s| s.to_vec())
+        };
+        let s = self.summary.bind(py);
+        let text = |k: &str| -> String {
+            s.get_item(k)
+                .ok()
+                .flatten()
+                .and_then(|v| v.str().ok().map(|x| x.to_string()))
+                .unwrap_or_else(|| "?".into())
+        };
+        let trigger = s
+            .get_item("communication")
+            .ok()
+            .flatten()
+            .and_then(|c| c.get_item("trigger").ok())
+            .and_then(|v| v.str().ok().map(|x| x.to_string()));
+        let mut title = format!("{}: controller {}", text("scenario"), text("controller"));
+        if let Some(tr) = trigger {
+            title.push_str(&format!(", trigger {tr}"));
+        }
+        if self.diverged {
+            title.push_str(" (diverged)");
+        }
+        let cols: HashMap<&str, Vec<f64>> = KEY_COLUMNS
+            .iter()
+            .filter_map(|n| col(n).map(|v| (*n, v)))
+            .collect();
+        let bytes = py
+            .detach(|| key_figure(&|n| cols.get(n).cloned(), &title, fmt))
+            .map_err(pyo3::exceptions::PyRuntimeError::new_err)?;
+        Ok(PyBytes::new(py, &bytes))
+    }
+
+    /// An HTML summary for notebooks: scenario, controller, trigger, N / N_TT, saving, the
+    /// errors after the transient window, divergence, and the key figure as an inline PNG.
+    fn _repr_html_(slf: &Bound<'_, Self>) -> PyResult<String> {
+        slf.py()
+            .import("etcoop._notebook")?
+            .call_method1("result_html", (slf,))?
+            .extract()
     }
 
     fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
@@ -81,6 +135,32 @@ impl RunResult {
     }
 }
 
+/// A Python controller exposes no Lyapunov signals: a built-in trigger rule that needs them
+/// (`lyapunov`, `dynamic`, `state-error`) could only stop the run at its second sample. Ask a
+/// fresh copy of the rule for a decision without signals (a non-first sample, τ_a = τ̄ = 0):
+/// the error it gives is why the run cannot start.
+fn check_trigger_without_signals(c: &Compiled, n: usize, controller: &str) -> Result<(), String> {
+    let mut rule = c.trigger();
+    let mut x = vec![0.0; rule.state_len()];
+    let zeros = vec![0.0; n];
+    let ctx = etcoop_sim::triggers::TriggerContext {
+        t: c.run.sample_time,
+        dt: c.run.sample_time,
+        tau: &zeros,
+        tau_sent: &zeros,
+        signals: None,
+        first: false,
+    };
+    match rule.decide(&ctx, &mut x) {
+        Ok(_) => Ok(()),
+        Err(e) => Err(format!(
+            "controller `{controller}` cannot run with the scenario's trigger: {e}; pair a \
+             Python controller with a trigger that needs no signals (tt, fixed, relative, \
+             switching) or a Python trigger"
+        )),
+    }
+}
+
 /// The scenario's blocks with the Python ones swapped in; `true` when any is Python.
 fn blocks_with(
     c: &Compiled,
@@ -94,9 +174,17 @@ fn blocks_with(
         b.controller = Box::new(PyController::new(o, slot.clone())?);
         python = true;
     }
+    let py_controller = python;
     if let Some(o) = trigger.filter(|o| !o.is_none()) {
         b.trigger = Box::new(PyTrigger::new(o, slot.clone())?);
         python = true;
+    } else if let Some(o) = controller.filter(|_| py_controller) {
+        let n = match &c.spatial {
+            Some(s) => s.model.arms.iter().map(|a| a.dof()).sum(),
+            None => c.model.arms.iter().map(|a| a.dof()).sum(),
+        };
+        check_trigger_without_signals(c, n, &b.controller.name())
+            .map_err(|m| sim_error_text(o.py(), m))?;
     }
     Ok((b, python))
 }
@@ -108,9 +196,16 @@ fn raise_slot(slot: &Slot) -> PyResult<()> {
     }
 }
 
+/// How often `run(progress=…)` reports.
+const PROGRESS_EVERY: Duration = Duration::from_millis(100);
+
 /// Run a scenario to the end: `etcoop.run(scenario_or_name, set=..., controller=..., trigger=...)`.
+///
+/// `progress`, if given, is called as `progress(steps_done, total_steps)` about every 100 ms of
+/// the run and once at its end (the loop is stepped in pieces, which gives the same bits); an
+/// exception it raises stops the run.
 #[pyfunction]
-#[pyo3(signature = (scenario, set=None, controller=None, trigger=None, wall_time=true))]
+#[pyo3(signature = (scenario, set=None, controller=None, trigger=None, wall_time=true, progress=None))]
 pub fn run(
     py: Python<'_>,
     scenario: &Bound<'_, PyAny>,
@@ -118,20 +213,54 @@ pub fn run(
     controller: Option<&Bound<'_, PyAny>>,
     trigger: Option<&Bound<'_, PyAny>>,
     wall_time: bool,
+    progress: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<RunResult> {
     let c = compiled(scenario, set)?;
     let slot = blocks::slot();
     let custom = controller.is_some_and(|o| !o.is_none()) || trigger.is_some_and(|o| !o.is_none());
+    let progress = progress.filter(|p| !p.is_none());
     // As `etcoop run`: the wall time is the loop alone (`Compiled::run`), no conversion.
     let t0 = Instant::now();
     let res = if custom {
         let (b, _) = blocks_with(&c, controller, trigger, &slot)?;
         // The callbacks need the interpreter: keep it attached (re-attaching is then free).
         let mut sim = c.simulation_with(b).map_err(|e| sim_error(py, &e))?;
+        let total = sim.total_steps();
+        let mut last = Instant::now();
         while sim.step() == Status::Running {
             raise_slot(&slot)?;
+            if let Some(f) = progress {
+                if last.elapsed() >= PROGRESS_EVERY {
+                    f.call1((sim.steps_done(), total))?;
+                    last = Instant::now();
+                }
+            }
         }
         raise_slot(&slot)?;
+        if let Some(f) = progress {
+            f.call1((sim.steps_done(), total))?;
+        }
+        let (mut out, comm) = sim.finish();
+        c.add_metrics(&mut out, &comm);
+        out
+    } else if let Some(f) = progress {
+        let mut sim = c.simulation().map_err(|e| sim_error(py, &e))?;
+        let total = sim.total_steps();
+        loop {
+            let status = py.detach(|| {
+                let start = Instant::now();
+                loop {
+                    let s = sim.step();
+                    if s != Status::Running || start.elapsed() >= PROGRESS_EVERY {
+                        break s;
+                    }
+                }
+            });
+            f.call1((sim.steps_done(), total))?;
+            if status != Status::Running {
+                break;
+            }
+        }
         let (mut out, comm) = sim.finish();
         c.add_metrics(&mut out, &comm);
         out

@@ -8,7 +8,7 @@ use crate::scenario::resolve;
 use etcoop_sweep::{Axis, Plan, Record};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyString};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Duration;
 
 /// The axes of `params`: a dict `{path: values}` (in its order) or a list of `(path, values)`.
@@ -102,9 +102,11 @@ pub fn sweep_size(
 
 /// Run the indices `start..stop` (default: all) of a sweep on `jobs` threads (0: all cores)
 /// with the GIL released; one record (a dict) per run, in index order. Ctrl-C stops launching
-/// runs and raises `KeyboardInterrupt`.
+/// runs and raises `KeyboardInterrupt`. `progress`, if given, is called as `progress(done,
+/// total)` from the calling thread whenever runs have finished (at most every 50 ms, and once
+/// at the end); an exception it raises stops the sweep like Ctrl-C.
 #[pyfunction]
-#[pyo3(signature = (scenario, params, seeds=1, set=None, start=0, stop=None, jobs=0, validate=true))]
+#[pyo3(signature = (scenario, params, seeds=1, set=None, start=0, stop=None, jobs=0, validate=true, progress=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn sweep_run<'py>(
     py: Python<'py>,
@@ -116,16 +118,33 @@ pub fn sweep_run<'py>(
     stop: Option<usize>,
     jobs: usize,
     validate: bool,
+    progress: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyList>> {
     let p = plan(scenario, params, seeds, set)?;
     if validate {
         p.validate().map_err(|e| sweep_error(py, &e))?;
     }
     let range = start..stop.unwrap_or(p.runs()).min(p.runs());
+    let total = range.len();
     let halt = AtomicBool::new(false);
+    let finished = AtomicUsize::new(0);
+    let progress = progress.filter(|p| !p.is_none());
+    let mut reported = usize::MAX;
+    let mut report = |n: usize| -> PyResult<()> {
+        match progress {
+            Some(f) if n != reported => {
+                reported = n;
+                f.call1((n, total)).map(|_| ())
+            }
+            _ => Ok(()),
+        }
+    };
+    let count = |_: &Record| {
+        finished.fetch_add(1, Ordering::Relaxed);
+    };
     let records = std::thread::scope(|s| -> PyResult<Vec<Record>> {
-        let worker = s.spawn(|| p.run_range(range, jobs, &halt, &|_| {}));
-        // Wait with the GIL released; wake up to let Python see Ctrl-C.
+        let worker = s.spawn(|| p.run_range(range, jobs, &halt, &count));
+        // Wait with the GIL released; wake up to let Python see Ctrl-C (and show progress).
         while !worker.is_finished() {
             py.detach(|| {
                 for _ in 0..10 {
@@ -135,12 +154,16 @@ pub fn sweep_run<'py>(
                     std::thread::sleep(Duration::from_millis(5));
                 }
             });
-            if let Err(e) = py.check_signals() {
+            if let Err(e) = py
+                .check_signals()
+                .and_then(|_| report(finished.load(Ordering::Relaxed)))
+            {
                 halt.store(true, Ordering::SeqCst);
                 let _ = py.detach(|| worker.join());
                 return Err(e);
             }
         }
+        report(finished.load(Ordering::Relaxed))?;
         match py.detach(|| worker.join()) {
             Ok(Ok(r)) => Ok(r),
             Ok(Err(e)) => Err(pyo3::exceptions::PyRuntimeError::new_err(e.to_string())),

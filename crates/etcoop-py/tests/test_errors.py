@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import pickle
 
+import numpy as np
 import pytest
 
 import etcoop
@@ -121,13 +122,60 @@ def test_bad_block_objects_are_type_errors():
         etcoop.run("paper-passive", trigger=object())
 
 
-def test_a_trigger_that_needs_signals_is_a_simulation_error():
-    class Zero:
-        def update(self, m, r):
-            return [0.0] * 6
+class Zero:
+    """A Python controller: it exposes no Lyapunov signals."""
 
-    # The paper's Lyapunov rule needs V and D, which a Python controller does not expose:
-    # the run stops at the first sample and says why.
-    r = etcoop.run("paper", controller=Zero())
-    assert r.diverged
-    assert "needs a controller that exposes its Lyapunov signals" in r.summary["divergence_reason"]
+    def update(self, m, r):
+        return [0.0] * 6
+
+
+@pytest.mark.parametrize("scenario, rule", [("paper", "lyapunov"), ("paper-et-smc", "state-error")])
+def test_a_trigger_that_needs_signals_is_a_simulation_error(scenario, rule):
+    # The paper's Lyapunov rule (and ET-SMC's state-error rule) needs the controller's signals,
+    # which a Python controller does not expose: the run cannot start, and says why, before
+    # any step.
+    for call in (
+        lambda: etcoop.run(scenario, controller=Zero()),
+        lambda: etcoop.Simulation(scenario, controller=Zero()),
+    ):
+        with pytest.raises(etcoop.SimulationError) as e:
+            call()
+        msg = str(e.value)
+        assert "needs a controller that exposes its Lyapunov signals" in msg, msg
+        assert f"`{rule}`" in msg and "cannot run with the scenario's trigger" in msg
+    # With a rule that needs no signals the same controller runs.
+    r = etcoop.run("paper", set={"trigger": {"kind": "tt"}}, controller=Zero())
+    assert r.summary["samples"] > 1
+
+
+class Says:
+    def __init__(self, value):
+        self.value = value
+
+    def decide(self, ctx):
+        return self.value
+
+
+@pytest.mark.parametrize(
+    "value, shown",
+    [("yes", "str"), (1, "int"), (None, "NoneType"), (1.0, "float"),
+     (np.array([True]), "numpy.ndarray")],
+)
+def test_decide_must_return_a_bool(value, shown):
+    with pytest.raises(TypeError) as e:
+        etcoop.run("paper-passive", trigger=Says(value))
+    msg = str(e.value)
+    assert "trigger.decide() must return a bool" in msg, msg
+    assert f"got {shown}" in msg, msg
+    sim = etcoop.Simulation("paper-passive", trigger=Says(value))
+    with pytest.raises(TypeError, match=r"trigger\.decide\(\) must return a bool"):
+        sim.step()
+
+
+@pytest.mark.parametrize("value", [True, False, np.True_, np.False_, np.float64(2.0) > 1])
+def test_decide_accepts_bool_and_numpy_bool(value):
+    r = etcoop.run("paper-passive", trigger=Says(value))
+    comm = r.summary["communication"]
+    # The first sample always transmits; True sends at every evaluation.
+    assert comm["evaluations"] >= 100
+    assert comm["transmissions"] == (comm["evaluations"] if bool(value) else 1)

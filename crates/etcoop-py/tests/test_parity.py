@@ -149,5 +149,6 @@ def test_to_pandas_has_the_trace_columns():
     r = etcoop.run("paper-passive")
     df = r.to_pandas()
     assert isinstance(df, pd.DataFrame)
-    assert list(df.columns) == r.columns
+    assert df.index.name == "t"
+    assert list(df.reset_index().columns) == r.columns  # trace.csv's columns (t the index)
     np.testing.assert_array_equal(df["pz"].to_numpy(), r.trace["pz"])

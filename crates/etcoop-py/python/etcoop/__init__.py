@@ -23,10 +23,22 @@ import concurrent.futures
 import copy
 import math
 import os
-from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple, Union
+from typing import (
+    TYPE_CHECKING,
+    Any,
+    Dict,
+    Iterable,
+    List,
+    Mapping,
+    Optional,
+    Sequence,
+    Tuple,
+    Union,
+)
 
 from . import _etcoop
 from ._errors import ScenarioError, SimulationError
+from ._notebook import Progress, Reporter
 from ._etcoop import (
     Measurement,
     Model,
@@ -38,6 +50,9 @@ from ._etcoop import (
     export_urdf,
     trace_columns,
 )
+
+if TYPE_CHECKING:  # protocols of the typed stubs (no runtime object)
+    from ._etcoop import ControllerLike, TriggerLike
 
 __version__: str = _etcoop.__version__
 
@@ -87,8 +102,10 @@ class Scenario(dict):
 
     origin: str
 
-    def __init__(self, tree: Mapping[str, Any] = (), origin: str = "scenario dict") -> None:
-        super().__init__(tree)
+    def __init__(
+        self, tree: Optional[Mapping[str, Any]] = None, origin: str = "scenario dict"
+    ) -> None:
+        super().__init__(tree if tree is not None else {})
         self.origin = origin
 
     def set(self, path: str, value: Any) -> "Scenario":
@@ -149,9 +166,10 @@ def load(name_or_path: ScenarioLike, set: Overrides = None) -> Scenario:
 def run(
     scenario: ScenarioLike,
     set: Overrides = None,
-    controller: Any = None,
-    trigger: Any = None,
+    controller: Optional["ControllerLike"] = None,
+    trigger: Optional["TriggerLike"] = None,
     wall_time: bool = True,
+    progress: Progress = None,
 ) -> RunResult:
     """Run a scenario to the end (``etcoop run``) and return its :class:`RunResult`.
 
@@ -161,8 +179,14 @@ def run(
     returned (``result.diverged``), not raised; a run that cannot start raises
     :class:`SimulationError`; an exception in a Python block propagates with its traceback.
     ``wall_time=False`` leaves ``wall_time_s`` out of the summary (``--no-wall-time``).
+
+    ``progress``: ``None`` (default) shows a tqdm bar of the steps once the run has lasted 1 s,
+    when tqdm is installed (silent otherwise); ``True`` shows it from the start, ``False``
+    never; a callable is called as ``f(steps_done, total_steps)`` about every 100 ms and at
+    the end. Progress does not change the result (the loop is stepped in pieces).
     """
-    return _etcoop.run(scenario, set, controller, trigger, wall_time)
+    with Reporter(progress, "etcoop.run", "step") as report:
+        return _etcoop.run(scenario, set, controller, trigger, wall_time, report)
 
 
 # ----------------------------------------------------------------------------- sweeps
@@ -220,6 +244,7 @@ def sweep(
     set: Overrides = None,
     jobs: int = 0,
     chunk_size: Optional[int] = None,
+    progress: Progress = None,
 ) -> List[Dict[str, Any]]:
     """Run a grid of field values × seeds and return one record (a dict) per run.
 
@@ -240,6 +265,11 @@ def sweep(
     without ``wall_time_s``). Every grid point is validated before any run starts (a
     :class:`ScenarioError` names the point and the field). Records are identical whatever the
     engine and the number of workers.
+
+    ``progress``: ``None`` (default) shows a tqdm bar of the runs done once the sweep has
+    lasted 1 s, when tqdm is installed (silent otherwise); ``True`` from the start; ``False``
+    never; a callable is called as ``f(runs_done, runs)`` as runs (locally) or chunks (on a
+    cluster or executor) finish. Progress does not change the records.
     """
     payload = _plan_payload(scenario, set)
     plist: List[Tuple[str, List[Any]]] = []
@@ -250,10 +280,27 @@ def sweep(
                 raise TypeError(f"params[{path!r}]: expected a sequence of values, got a str")
             plist.append((str(path), list(values)))
     _points, n = _etcoop.sweep_size(payload, plist, seeds, None, validate=True)
+    with Reporter(progress, "etcoop.sweep", "run") as report:
+        return _sweep_on(client, payload, plist, seeds, n, jobs, chunk_size, report)
+
+
+def _sweep_on(
+    client: Any,
+    payload: Scenario,
+    plist: List[Tuple[str, List[Any]]],
+    seeds: int,
+    n: int,
+    jobs: int,
+    chunk_size: Optional[int],
+    report: Any,
+) -> List[Dict[str, Any]]:
     if client is None:
         return list(
-            _etcoop.sweep_run(payload, plist, seeds, None, jobs=jobs, validate=False)
+            _etcoop.sweep_run(
+                payload, plist, seeds, None, jobs=jobs, validate=False, progress=report
+            )
         )
+    parts: List[List[Dict[str, Any]]]
     if _is_ray(client):
         import ray  # noqa: F401  (an optional dependency)
 
@@ -261,7 +308,16 @@ def sweep(
         size = chunk_size or max(1, math.ceil(n / (CHUNKS_PER_WORKER * workers)))
         ref = ray.put(payload)
         task = ray.remote(_run_chunk)
-        futures = [task.remote(ref, plist, seeds, a, b) for a, b in _chunks(n, size)]
+        chunks = _chunks(n, size)
+        futures = [task.remote(ref, plist, seeds, a, b) for a, b in chunks]
+        if report is not None:
+            ray_runs = {f: b - a for f, (a, b) in zip(futures, chunks)}
+            pending, done = list(futures), 0
+            report(0, n)
+            while pending:
+                ready, pending = ray.wait(pending, num_returns=1)
+                done += sum(ray_runs[f] for f in ready)
+                report(done, n)
         parts = ray.get(futures)
     elif _is_dask(client):
         try:
@@ -270,17 +326,33 @@ def sweep(
             workers = 1
         size = chunk_size or max(1, math.ceil(n / (CHUNKS_PER_WORKER * workers)))
         [remote] = client.scatter([payload], broadcast=True, hash=False)
+        chunks = _chunks(n, size)
         futures = [
             client.submit(_run_chunk, remote, plist, seeds, a, b, pure=False)
-            for a, b in _chunks(n, size)
+            for a, b in chunks
         ]
+        if report is not None:
+            from distributed import as_completed
+
+            dask_runs = {f.key: b - a for f, (a, b) in zip(futures, chunks)}
+            done = 0
+            report(0, n)
+            for f in as_completed(futures):
+                done += dask_runs[f.key]
+                report(done, n)
         parts = client.gather(futures)
     elif isinstance(client, concurrent.futures.Executor):
         workers = getattr(client, "_max_workers", None) or os.cpu_count() or 1
         size = chunk_size or max(1, math.ceil(n / (CHUNKS_PER_WORKER * workers)))
-        futures = [
-            client.submit(_run_chunk, payload, plist, seeds, a, b) for a, b in _chunks(n, size)
-        ]
+        chunks = _chunks(n, size)
+        futures = [client.submit(_run_chunk, payload, plist, seeds, a, b) for a, b in chunks]
+        if report is not None:
+            pool_runs = {id(f): b - a for f, (a, b) in zip(futures, chunks)}
+            done = 0
+            report(0, n)
+            for f in concurrent.futures.as_completed(futures):
+                done += pool_runs[id(f)]
+                report(done, n)
         parts = [f.result() for f in futures]
     else:
         raise TypeError(

@@ -2,11 +2,14 @@
 from __future__ import annotations
 
 import os
-from typing import Any, Dict, List, Mapping, Optional, Protocol, Sequence, Tuple, Union
+from typing import Any, Callable, Dict, List, Mapping, Optional, Protocol, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
+from numpy.typing import ArrayLike
 
+# What the module returns: float64 arrays. What it accepts for a vector: anything numpy turns
+# into a 1-D float array (a list, a tuple, an ndarray, a slice of one).
 Array = npt.NDArray[np.float64]
 Overrides = Union[Mapping[str, Any], Sequence[str], None]
 ScenarioLike = Union[str, "os.PathLike[str]", Mapping[str, Any]]
@@ -65,13 +68,13 @@ class ControllerLike(Protocol):
     """A custom controller: ``update`` returns the joint torques (Σn). Optional: ``name``
     (reported in the summary), ``reset()`` (called when a run starts)."""
 
-    def update(self, measurement: Measurement, reference: Optional[Reference]) -> Sequence[float]: ...
+    def update(self, measurement: Measurement, reference: Optional[Reference]) -> ArrayLike: ...
 
 class TriggerLike(Protocol):
     """A custom trigger: ``decide`` says whether to transmit τ_a now. Optional: ``name``,
     ``on_sent(ctx)`` (called after each transmission)."""
 
-    def decide(self, ctx: TriggerContext) -> bool: ...
+    def decide(self, ctx: TriggerContext) -> Union[bool, np.bool_]: ...
 
 class RunResult:
     """A finished run: ``trace`` (trace.csv columns as arrays) and ``summary`` (summary.json)."""
@@ -84,7 +87,13 @@ class RunResult:
     def columns(self) -> List[str]: ...
     @property
     def diverged(self) -> bool: ...
-    def to_pandas(self) -> Any: ...
+    def to_pandas(self) -> Any:
+        """A ``pandas.DataFrame`` indexed by ``t`` (needs pandas)."""
+        ...
+    def figure(self, format: str = "png") -> bytes:
+        """The key figure: ``"png"`` bytes or ``"svg"`` text as UTF-8 bytes."""
+        ...
+    def _repr_html_(self) -> str: ...
 
 class Simulation:
     """The closed loop of a scenario, stepped from Python."""
@@ -147,9 +156,9 @@ class Model:
 
     def __init__(self, scenario: ScenarioLike, set: Overrides = None) -> None: ...
     def dynamics(
-        self, arm: int, q: Sequence[float], qd: Optional[Sequence[float]] = None
+        self, arm: int, q: ArrayLike, qd: Optional[ArrayLike] = None
     ) -> Dict[str, Any]: ...
-    def grasp_map(self, xo: Sequence[float]) -> Array: ...
+    def grasp_map(self, xo: ArrayLike) -> Array: ...
     def gravity_wrench(self) -> Array: ...
     def urdf(self, arm: int = 1) -> str: ...
     @property
@@ -183,12 +192,13 @@ def run(
     controller: Optional[ControllerLike] = None,
     trigger: Optional[TriggerLike] = None,
     wall_time: bool = True,
+    progress: Optional[Callable[[int, int], Any]] = None,
 ) -> RunResult: ...
 def dynamics(
     scenario: ScenarioLike,
     arm: int = 1,
-    q: Optional[Sequence[float]] = None,
-    qd: Optional[Sequence[float]] = None,
+    q: Optional[ArrayLike] = None,
+    qd: Optional[ArrayLike] = None,
     set: Overrides = None,
 ) -> Dict[str, Any]: ...
 def export_urdf(scenario: ScenarioLike, arm: int = 1, set: Overrides = None) -> str: ...
@@ -209,4 +219,5 @@ def sweep_run(
     stop: Optional[int] = None,
     jobs: int = 0,
     validate: bool = True,
+    progress: Optional[Callable[[int, int], Any]] = None,
 ) -> List[Dict[str, Any]]: ...
