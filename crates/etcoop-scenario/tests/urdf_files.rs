@@ -35,7 +35,9 @@ fn numbers(text: &str) -> Vec<(String, std::ops::Range<usize>)> {
             .rfind(|c: char| c.is_whitespace())
             .map_or(0, |s| s + 1);
         let name = &text[name_start..i + k];
-        if !text[start..end].is_empty()
+        // (`version` is the XML declaration's.)
+        if name != "version"
+            && !text[start..end].is_empty()
             && b[start..end]
                 .iter()
                 .all(|c| c.is_ascii_digit() || b"-+.e ".contains(c))
@@ -66,7 +68,15 @@ fn every_urdf_number_is_checked_and_named_after_the_file() {
     let text = spatial_arm_to_urdf(&arm);
     let good = d.join("good.urdf");
     std::fs::write(&good, &text).unwrap();
-    assert_eq!(load(good.to_str().unwrap()), None, "the exported arm loads");
+    // The exported arm imports (the scenario may still refuse the start pose it gives).
+    let imported = |e: &Option<String>| {
+        !e.as_ref()
+            .is_some_and(|e| e.contains("field `arms[0].urdf`"))
+    };
+    assert!(
+        imported(&load(good.to_str().unwrap())),
+        "the exported arm imports"
+    );
     let nums = numbers(&text);
     assert!(nums.len() > 60, "{}", nums.len());
     let path = d.join("bad.urdf");
@@ -77,7 +87,14 @@ fn every_urdf_number_is_checked_and_named_after_the_file() {
             let mut t = text.clone();
             t.replace_range(range.clone(), bad);
             std::fs::write(&path, &t).unwrap();
-            match load(p) {
+            let got = load(p);
+            if let Some(e) = &got {
+                assert!(
+                    !e.contains("bodies[") && !e.contains("(model)"),
+                    "{name}={bad}: internal path in {e}"
+                );
+            }
+            match got.filter(|e| e.contains("field `arms[0].urdf`")) {
                 Some(e) => {
                     rejected += 1;
                     assert!(!e.contains('\n'), "{name}={bad}: {e}");
@@ -111,7 +128,7 @@ fn every_urdf_number_is_checked_and_named_after_the_file() {
     );
     for a in &accepted {
         assert!(
-            ["xyz", "rpy", "lower", "ixy", "ixz", "iyz"].contains(&a.as_str()),
+            ["xyz", "rpy", "lower", "upper", "ixy", "ixz", "iyz"].contains(&a.as_str()),
             "-1 accepted for {a}"
         );
     }

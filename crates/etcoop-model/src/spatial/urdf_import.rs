@@ -441,10 +441,12 @@ pub fn arm_from_urdf(
         let movable = match j.joint_type {
             urdf_rs::JointType::Fixed => false,
             urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => true,
-            ref other => return Err(err(format!(
+            ref other => {
+                return Err(err(format!(
                 "joint `{}` is {other:?}: only revolute, continuous and fixed joints are supported",
                 nm(&j.name)
-            ))),
+            )))
+            }
         };
         check_joint(j, movable)?;
         if movable {
