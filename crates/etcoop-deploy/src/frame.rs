@@ -12,7 +12,7 @@
 //!  5     1    flags (0; anything else is rejected)
 //!  6     2    L = payload length in bytes (u16, little-endian), at most MAX_PAYLOAD
 //!  8     8    sender session id (u64 LE, random per process, never 0)
-//! 16     8    receiver session id (u64 LE; 0 in a Hello, which does not know it yet)
+//! 16     8    receiver session id (u64 LE; 0 in a handshake-init, which does not know it yet)
 //! 24     8    sequence number (u64 LE, per datagram and direction, from 1)
 //! 32     L    ciphertext
 //! 32+L  16    tag
@@ -170,7 +170,7 @@ pub struct Header {
     pub len: u16,
     /// Sender's session id.
     pub sender: u64,
-    /// Receiver's session id (0: unknown yet, only in a Hello).
+    /// Receiver's session id (0: unknown yet, only in a handshake-init).
     pub receiver: u64,
     /// Sequence number of this datagram in its direction.
     pub seq: u64,
