@@ -535,8 +535,9 @@ fn math_markup_in_labels_on_both_backends() {
     for gone in ["e_{p_x}", "F_{I,x}", "10^{-3}", "\\hat"] {
         assert!(!svg.contains(gone), "markup `{gone}` left in the SVG");
     }
-    assert!(svg.contains(">I,x\n</text>"), "the subscript run");
-    assert!(svg.contains(">-3\n</text>"), "the superscript run");
+    let run = |t: &str| svg.lines().any(|l| l.trim() == t);
+    assert!(run("I,x") && run("p") && run("x"), "the subscript runs");
+    assert!(run("-3"), "the superscript run");
     assert!(
         svg.contains("font-family=\"DejaVu Sans"),
         "a family viewers know"
@@ -594,4 +595,43 @@ fn svg_of_a_long_noisy_series_stays_small() {
     assert!(len <= 300 * 1024, "{len} bytes");
     let svg = std::fs::read_to_string(&p).unwrap();
     assert!(svg.matches("<polyline").count() >= 12);
+}
+
+/// `scene3d_inset`: the magnified inset changes the image, and an inset index outside the
+/// items is invalid input naming the path.
+#[test]
+fn scene3d_inset_draws_and_rejects_a_bad_index() {
+    use etcoop_report::{scene3d, scene3d_inset, Camera, Polyline3};
+    let dir = scratch("scene3d-inset");
+    let arm: Vec<[f64; 3]> = vec![[0.0, 0.0, 0.0], [0.3, 0.0, 0.5], [0.9, 0.0, 0.5]];
+    let path: Vec<[f64; 3]> = (0..200)
+        .map(|i| {
+            let s = i as f64 * std::f64::consts::TAU / 200.0;
+            [0.45 + 0.05 * s.sin(), 0.0, 0.5 + 0.025 * (2.0 * s).sin()]
+        })
+        .collect();
+    let items = vec![
+        Polyline3::new("arm", &arm, 0, 3),
+        Polyline3::new("path", &path, 1, 1),
+    ];
+    let cam = Camera::default();
+    let (a, b) = (dir.join("plain.png"), dir.join("inset.png"));
+    scene3d(&a, "scene", &items, cam, (900, 700)).unwrap();
+    scene3d_inset(
+        &b,
+        "scene",
+        &items,
+        cam,
+        (900, 700),
+        &[1],
+        "path, magnified",
+    )
+    .unwrap();
+    assert_eq!(png_size(&b), (900, 700));
+    assert!(std::fs::read(&a).unwrap() != std::fs::read(&b).unwrap());
+    let bad = dir.join("bad.png");
+    expect_invalid(
+        scene3d_inset(&bad, "scene", &items, cam, (900, 700), &[2], ""),
+        &bad,
+    );
 }
