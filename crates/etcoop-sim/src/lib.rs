@@ -16,6 +16,7 @@ pub mod error;
 pub mod identifiability;
 pub mod integrator;
 pub mod kernels;
+pub mod linearize;
 pub mod metrics;
 pub mod plant;
 pub mod plant_kind;
