@@ -44,6 +44,8 @@ start=$(date +%s)
 echo "pip install ./crates/etcoop-py: $(( $(date +%s) - start )) s"
 echo "== pip install pytest pandas dask[distributed] matplotlib ray"
 "$work/venv/bin/pip" install --quiet pytest pandas "dask[distributed]" matplotlib
+# etcoop.gym and LinearModel.to_control() (test_gym.py, test_linearize.py)
+"$work/venv/bin/pip" install --quiet gymnasium control
 # Ray has wheels for fewer Python versions: without it, its one test is reported as skipped.
 "$work/venv/bin/pip" install --quiet ray || echo "ray is not installable here: test_ray is skipped"
 

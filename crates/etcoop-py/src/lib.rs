@@ -4,6 +4,8 @@
 mod blocks;
 mod convert;
 mod errors;
+mod gym;
+mod linearize;
 mod model;
 mod scenario;
 mod simulation;
@@ -39,6 +41,8 @@ fn _etcoop(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sweep::sweep_size, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::sweep_run, m)?)?;
     m.add_function(wrap_pyfunction!(trace_columns, m)?)?;
+    m.add_function(wrap_pyfunction!(linearize::linearize, m)?)?;
+    m.add_class::<gym::TransmissionCore>()?;
     m.add_class::<simulation::Simulation>()?;
     m.add_class::<simulation::RunResult>()?;
     m.add_class::<model::Model>()?;

@@ -197,7 +197,11 @@ impl MinimalChain {
                 let (pose2, nu2) = spatial_pose([p.x, p.z, phi, rho], rates);
                 let off_pose = (pose2.rotation - r).abs().max().max(p.y.abs());
                 let off_twist = (0..6).map(|i| (nu[i] - nu2[i]).abs()).fold(0.0, f64::max);
-                if !(off_pose <= CHART_TOLERANCE && off_twist <= CHART_TOLERANCE) {
+                if off_pose.is_nan()
+                    || off_twist.is_nan()
+                    || off_pose > CHART_TOLERANCE
+                    || off_twist > CHART_TOLERANCE
+                {
                     return Err(config(format!(
                         "the state is off the (p_x, p_z, φ, ϱ) chart (p_y = {:.3e} m, rotation off by {off_pose:.3e}, twist off by {off_twist:.3e}; limit {CHART_TOLERANCE:.0e}): the chart covers the chain whose arms' bases lie on the x axis",
                         p.y

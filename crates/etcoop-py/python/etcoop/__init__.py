@@ -38,10 +38,12 @@ from ._etcoop import (
     export_urdf,
     trace_columns,
 )
+from ._linear import LinearModel, linearize
 
 __version__: str = _etcoop.__version__
 
 __all__ = [
+    "LinearModel",
     "Measurement",
     "Model",
     "Reference",
@@ -53,6 +55,7 @@ __all__ = [
     "TriggerContext",
     "dynamics",
     "export_urdf",
+    "linearize",
     "load",
     "run",
     "scenario_source",
