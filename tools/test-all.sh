@@ -46,6 +46,8 @@ echo "== pip install pytest pandas dask[distributed] matplotlib tqdm mypy ray"
 # mypy: tests/test_typing.py checks examples/python against the stubs (skipped without it);
 # tqdm: test_notebook.py draws one real bar (the rest use a stand-in).
 "$work/venv/bin/pip" install --quiet pytest pandas "dask[distributed]" matplotlib tqdm mypy
+# etcoop.gym and LinearModel.to_control() (test_gym.py, test_linearize.py)
+"$work/venv/bin/pip" install --quiet gymnasium control
 # Ray has wheels for fewer Python versions: without it, its one test is reported as skipped.
 "$work/venv/bin/pip" install --quiet ray || echo "ray is not installable here: test_ray is skipped"
 

@@ -5,6 +5,8 @@ mod blocks;
 mod convert;
 mod errors;
 mod figure;
+mod gym;
+mod linearize;
 mod model;
 mod scenario;
 mod simulation;
@@ -40,6 +42,8 @@ fn _etcoop(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sweep::sweep_size, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::sweep_run, m)?)?;
     m.add_function(wrap_pyfunction!(trace_columns, m)?)?;
+    m.add_function(wrap_pyfunction!(linearize::linearize, m)?)?;
+    m.add_class::<gym::TransmissionCore>()?;
     m.add_class::<simulation::Simulation>()?;
     m.add_class::<simulation::RunResult>()?;
     m.add_class::<model::Model>()?;

@@ -50,6 +50,7 @@ from ._etcoop import (
     export_urdf,
     trace_columns,
 )
+from ._linear import LinearModel, linearize
 
 if TYPE_CHECKING:  # protocols of the typed stubs (no runtime object)
     from ._etcoop import ControllerLike, TriggerLike
@@ -57,6 +58,7 @@ if TYPE_CHECKING:  # protocols of the typed stubs (no runtime object)
 __version__: str = _etcoop.__version__
 
 __all__ = [
+    "LinearModel",
     "Measurement",
     "Model",
     "Reference",
@@ -68,6 +70,7 @@ __all__ = [
     "TriggerContext",
     "dynamics",
     "export_urdf",
+    "linearize",
     "load",
     "run",
     "scenario_source",
