@@ -25,30 +25,7 @@ const HANG: Duration = Duration::from_secs(20);
 
 /// Cases (by name prefix) known to fail for reasons outside the command line's own checks (the
 /// scenario loader's rules); printed, not asserted.
-const KNOWN_FAILING: &[&str] = &[
-    // A table given as an array is accepted (assigned by position).
-    "set/paper/belief=[",
-    "set/paper/controller.adaptation=[",
-    "set/paper/controller.force=[",
-    "set/paper/controller.regressor_terms=[]",
-    "set/paper/plant=[",
-    "set/paper-truetime/kernels=[",
-    "set/paper-truetime/kernels.actuator=[]",
-    "set/paper-truetime/kernels.controller=[]",
-    "set/paper-truetime/kernels.sensor=[]",
-    // The docs and the validator disagree: names non-empty, inertia and memory > 0, `seed` any
-    // 64-bit value, a spatial arm needs links; `reference.rate = 0` reported at another field.
-    "set/paper/arms.0.name=\"\"",
-    "range/paper/arms.0.links.2.inertia=0",
-    "range/paper/controller.adaptation.memory=0",
-    "range/paper/reference.rate=0",
-    "range/paper-3d/arms.0.links=[]",
-    "valid/paper/seed=-",
-    // The TOML parser's message for a carriage return or a control character in a comment is
-    // empty (`FILE:1: ` and nothing after).
-    "file/cr-in-comment",
-    "file/soh-in-comment",
-];
+const KNOWN_FAILING: &[&str] = &[];
 
 #[derive(Clone, Default)]
 struct Case {
@@ -249,7 +226,11 @@ fn set_matrix(g: &mut Gen) {
                         b.push(s("\"\""));
                     }
                     if last == "name" {
-                        b.push(s("\"\""));
+                        // An empty arm name is the default `arm<i>` (docs/scenarios.md); the
+                        // scenario's own name must not be empty.
+                        if path == "name" {
+                            b.push(s("\"\""));
+                        }
                         b.push(s("\"a\\u0007b\""));
                         b.push(format!("\"{}\"", "n".repeat(129)));
                     }

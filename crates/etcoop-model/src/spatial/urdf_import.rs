@@ -397,8 +397,10 @@ pub fn arm_from_urdf(
     base: Pose,
 ) -> Result<SpatialArm, ModelError> {
     prescan(text)?;
-    let robot =
-        urdf_rs::read_from_string(text).map_err(|e| err(format!("not a valid URDF: {e}")))?;
+    // The parser's message quotes the file (an attribute may hold a newline): escaped and
+    // cut, so that the error stays one short line.
+    let robot = urdf_rs::read_from_string(text)
+        .map_err(|e| err(format!("not a valid URDF: {}", clip(&e.to_string(), 300))))?;
     count_limits(robot.links.len(), robot.joints.len())?;
     let armature = armature_comments(text);
     let mut link_index: HashMap<&str, usize> = HashMap::with_capacity(robot.links.len());
