@@ -136,6 +136,11 @@ fn joint(s: &mut String, k: usize, kind: &str, parent: &str, child: &str, fragme
     );
 }
 
+/// Largest text a generator builds (bytes): four times the importer's size limit, so the size
+/// check is exercised while a large `A` times a large fragment cannot make the harness itself
+/// build gigabytes (which the watchdog would report as a hang of the importer).
+const GEN_CAP: usize = 4 << 20;
+
 /// Expand a `%%gen` input; `None` if the input is plain text.
 fn generate(text: &str) -> Option<String> {
     let rest = text.strip_prefix("%%gen ")?;
@@ -168,6 +173,9 @@ fn generate(text: &str) -> Option<String> {
         }
         "chain" | "rchain" => {
             for k in 0..=a {
+                if s.len() > GEN_CAP {
+                    break;
+                }
                 let name = link_name(k, a);
                 if k == 0 {
                     let _ = write!(s, r#"<link name="{name}"/>"#);
@@ -181,6 +189,9 @@ fn generate(text: &str) -> Option<String> {
                 Box::new((0..a).rev())
             };
             for k in order {
+                if s.len() > GEN_CAP {
+                    break;
+                }
                 let kind = if k % b == 0 { "revolute" } else { "fixed" };
                 let (p, c) = (link_name(k, a), link_name(k + 1, a));
                 joint(&mut s, k, kind, &p, &c, fragment);
@@ -189,6 +200,9 @@ fn generate(text: &str) -> Option<String> {
         "star" => {
             s.push_str(r#"<link name="base"/>"#);
             for k in 0..a.max(1) {
+                if s.len() > GEN_CAP {
+                    break;
+                }
                 let name = if k == 0 {
                     "tool".into()
                 } else {
@@ -206,6 +220,9 @@ fn generate(text: &str) -> Option<String> {
             );
             joint(&mut s, 0, "revolute", "base", "tool", fragment);
             for k in 0..a {
+                if s.len() > GEN_CAP {
+                    break;
+                }
                 let _ = write!(s, r#"<link name="x{k}"/>"#);
             }
         }
