@@ -90,9 +90,9 @@ impl Linearization {
 /// Which chart, with what it needs.
 #[derive(Clone, Debug)]
 enum Chart {
-    Planar(Plant),
+    Planar(Box<Plant>),
     Spatial {
-        plant: SpatialPlant,
+        plant: Box<SpatialPlant>,
         /// The inverse-kinematics start (the operating configuration, Σn).
         guess: Vec<f64>,
     },
@@ -131,7 +131,7 @@ impl MinimalChain {
                         "the planar chart (p_x, p_z, φ) needs three-joint arms (these have {dofs:?} joints)"
                     )));
                 }
-                Chart::Planar(p.clone())
+                Chart::Planar(Box::new(p.clone()))
             }
             PlantKind::Spatial(_) | PlantKind::Rapier(_) => {
                 let p = plant.spatial().expect("a spatial plant").clone();
@@ -141,7 +141,7 @@ impl MinimalChain {
                     )));
                 }
                 Chart::Spatial {
-                    plant: p,
+                    plant: Box::new(p),
                     guess: y_ref[..nj].to_vec(),
                 }
             }
