@@ -1,10 +1,10 @@
 #!/usr/bin/env python3
-"""Deviation of an etcoop run from a reference run of the same scenario (issue 8, speed lever
-"larger/adaptive step between ZOH instants"): both traces are written by the CLI and compared
-column by column. Prints the largest |difference| of the object position (`px`, `pz` planar;
-`px`, `py`, `pz` spatial) in m, of `phi` in rad, of the joint angles `q*` in rad, the largest
-grasp residual of the candidate, and, with --metrics, the relative differences of the summary's
-closed-loop metrics.
+"""Deviation of an etcoop run from a reference run of the same scenario (the speed lever
+"larger/adaptive step between ZOH instants", docs/benchmarks.md): both traces are written by
+the CLI and compared column by column. Prints the largest |difference| of the object position
+(`px`, `pz` planar; `px`, `py`, `pz` spatial) in m, of `phi` in rad, of the joint angles `q*` in
+rad, the largest grasp residual of the candidate, and, with --metrics, the relative differences of
+the summary's closed-loop metrics.
 
 Usage:
     python3 tools/mujoco-bench/deviation.py --etcoop target/release/etcoop --scenario paper-passive \

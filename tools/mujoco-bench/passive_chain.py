@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""MuJoCo reference for the speed target of issue 8: the paper's planar closed chain (two 3R
+"""MuJoCo reference for the speed target: the paper's planar closed chain (two 3R
 SCORBOT-based arms welded to the 5 kg bar, zero torque, g = 9.8) stepped with MuJoCo's RK4 at
 1 ms for the full 6.28 s (6280 steps), as etcoop's passive `paper` run does.
 

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Speed ratio of issue 8, measured in one run: etcoop's full 6.28 s passive run of the planar
+"""Speed ratio against MuJoCo, measured in one run: etcoop's full 6.28 s passive run of the planar
 `paper` chain (whole process: start, scenario load and compile, simulation, trace.csv and
 summary.json written; `--no-plot`) against MuJoCo stepping the same chain with RK4 at 1 ms
 (passive_chain.py's model; the stepping loop only, after compilation). Both are timed in CPU time

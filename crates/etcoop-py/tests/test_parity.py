@@ -1,4 +1,4 @@
-"""Parity with the CLI at the same commit: every built-in's summary and trace, overrides,
+"""Parity with the CLI of the same build: every built-in's summary and trace, overrides,
 dynamics and URDF export."""
 from __future__ import annotations
 

@@ -44,7 +44,7 @@ use rapier3d_f64::prelude::{
     PhysicsWorld, RigidBodyBuilder, RigidBodyHandle,
 };
 
-/// Largest admissible step, s (issue 8: dt ≤ 1 ms). Accuracy follows the substep
+/// Largest admissible step, s (dt ≤ 1 ms). Accuracy follows the substep
 /// `dt / solver_iterations` (docs/benchmarks.md, "rapier engine"); the bound keeps the engine's
 /// step no coarser than the exact plant's 1 ms RK4 reference and the 10 ms control period a
 /// whole number of steps.

@@ -666,7 +666,7 @@ mod tests {
     use super::*;
     use re_log_encoding::{Decodable as _, MessageHeader, RawRrdManifest, StreamFooter};
 
-    /// rerun's own encoder, its default options and footer (what `write_rrd` used to call).
+    /// rerun's own encoder, its default options and footer (rerun's own write path).
     fn encode_rerun(msgs: &[LogMsg]) -> Vec<u8> {
         let mut enc = re_log_encoding::Encoder::local().unwrap();
         for m in msgs {

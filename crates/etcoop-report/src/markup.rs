@@ -10,7 +10,7 @@
 //!
 //! Greek letters and symbols are plain Unicode (the embedded DejaVu Sans has them): `φ`, `λ`,
 //! `τ`, `Σ`, `·`. A text without any of `_ ^ \` or U+0302 is passed to the backend unchanged,
-//! so unmarked labels render exactly as before.
+//! so unmarked labels render as plain text.
 //!
 //! The text is split into [`Run`]s (a piece of text at one level, with the hats it carries);
 //! the backend ([`crate::canvas`]) measures each run with the embedded font, places the runs on a

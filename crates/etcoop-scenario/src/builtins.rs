@@ -67,7 +67,7 @@ pub const BUILTINS: &[(&str, &str, &str)] = &[
     ),
     (
         "paper-3d",
-        "the paper's 3-D system (two 5-DOF SCORBOT-ER VPlus arms, 5 kg bar) under gravity compensation until the 3-D laws",
+        "the paper's 3-D system (two 5-DOF SCORBOT-ER VPlus arms, 5 kg bar) with the proposed 3-D ET law (payload unknown)",
         include_str!("../../../scenarios/paper-3d.toml"),
     ),
     (

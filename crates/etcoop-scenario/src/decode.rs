@@ -1,8 +1,8 @@
 //! Decoding TOML value trees with the full field path in every error.
 //!
 //! serde's internally tagged enums (`kind = "…"`) buffer their content, so a type error inside
-//! `[trigger]` used to name only `trigger`, and a kind without parameters (`tt`, `ideal`,
-//! `none`) silently accepted any key. The scenario loader therefore decodes in two phases:
+//! `[trigger]` would name only `trigger`, and a kind without parameters (`tt`, `ideal`,
+//! `none`) would silently accept any key. The scenario loader therefore decodes in two phases:
 //!
 //! 1. [`numbers`] checks every number of the tree against the magnitude limits, and [`tagged`]
 //!    checks each tagged table: `kind` must be a known string, and the other keys are decoded

@@ -317,7 +317,7 @@ mod tests {
         let c = planar();
         let sp3 = crate::load("paper-3d", &[]).unwrap();
         let sp = &sp3.spatial.as_ref().unwrap().model;
-        // These used to print 32 nulls (q) and a null J̇q̇ (q̇) with success.
+        // Unchecked, these would print 32 nulls (q) and a null J̇q̇ (q̇) with success.
         let e = arm_dynamics(&c.model, None, 1, &[1e308; 3], None, CLI_ARGS).unwrap_err();
         assert_eq!(
             e.0,

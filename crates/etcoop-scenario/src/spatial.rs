@@ -657,7 +657,7 @@ pub fn belief_spatial(model: &SpatialSystem, b: &BeliefSpec, model_error: f64) -
 }
 
 /// Fields that were removed from spatial scenarios, with what replaces them:
-/// `controller.payload_belief` (issue 9: the 3-D laws take their model from `[belief]`).
+/// `controller.payload_belief` (the 3-D laws take their model from `[belief]`).
 pub fn removed_fields(v: &toml::Value) -> Result<(), (String, String)> {
     if v.get("controller")
         .and_then(|c| c.get("payload_belief"))

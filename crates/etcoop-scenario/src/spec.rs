@@ -177,7 +177,7 @@ pub const PLANT_STEP_SMOOTH: f64 = 0.0025;
 
 impl ScenarioSpec {
     /// The plant step of the run: `plant_step` when the file gives it, else the default step
-    /// policy (issue 8; measured deviations from the 1 ms RK4 reference in docs/theory.md §11,
+    /// policy (measured deviations from the 1 ms RK4 reference in docs/theory.md §11,
     /// "Integration"):
     /// - [`PLANT_STEP_SMOOTH`] (2.5 ms) for a planar plant with no law, gravity compensation or
     ///   a backstepping law (proposed, AB, AUAB), **time-triggered** (`trigger = "tt"`, the
@@ -186,9 +186,9 @@ impl ScenarioSpec {
     ///   first second, the TT built-ins' metrics ≤ 1.1e-4 relative);
     /// - [`PLANT_STEP_REFERENCE`] (1 ms) otherwise: event-triggered runs (a µm-level
     ///   integration error can flip one transmission near the loop's margin and move the
-    ///   metrics by percent: measured, docs/benchmarks.md, "Fifth session"), the switching laws
+    ///   metrics by percent: docs/benchmarks.md, "The default step policy"), the switching laws
     ///   ET-SMC and ET-AC, `trigger_evaluation = "continuous"` (the step is the controller's
-    ///   rate there) and spatial plants (issue 9 integrates them at ≤ 1 ms);
+    ///   rate there) and spatial plants (integrated at ≤ 1 ms);
     ///
     /// in both cases at most `sample_time`.
     pub fn plant_step(&self) -> f64 {

@@ -1,4 +1,4 @@
-//! Regression tests for the defects of issue 13 found by the malformed-input corpus, at the
+//! Regression tests for the defects found by the malformed-input corpus, at the
 //! library level (the CLI's exit codes and files are checked in `crates/etcoop/tests/hardening.rs`).
 use etcoop_scenario::{builtins, load, spec, ScenarioError};
 

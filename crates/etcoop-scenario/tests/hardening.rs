@@ -716,7 +716,7 @@ fn changing_a_sections_kind_by_set_works() {
         }
         other => panic!("{other:?}"),
     }
-    // An unknown new kind is reported as before.
+    // An unknown new kind is reported with its field.
     let (f, m) = field_error("paper", &["trigger.kind=nope"]);
     assert_eq!(f, "trigger.kind", "{m}");
 }

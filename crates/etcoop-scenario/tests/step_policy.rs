@@ -1,4 +1,4 @@
-//! The default step policy (issue 8; docs/scenarios.md `plant_step`, docs/theory.md §11
+//! The default step policy (docs/scenarios.md `plant_step`, docs/theory.md §11
 //! "Integration"): with `plant_step` omitted, RK4 at 2.5 ms for planar, time-triggered runs of a
 //! smooth law (or none) evaluated per sample, 1 ms for every other run, never above
 //! `sample_time`; an explicit `plant_step` always wins. Checked on the compiled run

@@ -1,6 +1,6 @@
 //! Benchmark of a full passive run of the paper's system: 6.28 s of simulated time, RK4 at
 //! 1 ms (6280 steps, 25 120 closed-chain evaluations), 629 trace rows, controller `none`,
-//! disturbance `none`, time-triggered ideal channel. Target (issue 2): ≤ 30 ms per run on one core.
+//! disturbance `none`, time-triggered ideal channel. Target: ≤ 30 ms per run on one core.
 //!
 //! The free chain passes near-singular arm configurations after ≈ 1 s; the singularity guard is
 //! lowered (`plant.min_sigma = 1e-9`) so that the run covers the whole 6.28 s instead of stopping
@@ -44,7 +44,7 @@ fn bench(c: &mut Criterion) {
         },
     );
     // The proposed event-triggered law in the default `paper` preset (disturbance on, Lyapunov
-    // rule, ideal channel): issue 3's closed-loop benchmark (target ≤ 50 ms per run).
+    // rule, ideal channel): the closed-loop benchmark (target ≤ 50 ms per run).
     let proposed = etcoop_scenario::load("paper", &[]).expect("paper scenario");
     let (out, _) = proposed.run().expect("run starts");
     assert!(!out.summary.diverged);
@@ -54,7 +54,7 @@ fn bench(c: &mut Criterion) {
             black_box(out.trace.nrows())
         })
     });
-    // The kernel layer (issue 10): `paper-truetime` (TrueTime kernel nodes, 802.11b WLAN) against
+    // The kernel layer: `paper-truetime` (TrueTime kernel nodes, 802.11b WLAN) against
     // `paper-wlan` (the sampled loop over the same WLAN), and `paper-truetime` with zero
     // execution times (the same trace as `paper-wlan`: pure kernel overhead).
     let wlan = etcoop_scenario::load("paper-wlan", &[]).expect("paper-wlan");
@@ -78,7 +78,7 @@ fn bench(c: &mut Criterion) {
             })
         });
     }
-    // The 3-D chain (issue 8): `paper-3d-passive` for the full 6.28 s (two 5-DOF SCORBOT-ER
+    // The 3-D chain: `paper-3d-passive` for the full 6.28 s (two 5-DOF SCORBOT-ER
     // VPlus arms, 12 grasp constraints, quaternion state), exact engine, RK4 at 1 ms.
     let p3 = etcoop_scenario::load(
         "paper-3d-passive",

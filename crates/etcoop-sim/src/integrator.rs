@@ -7,7 +7,7 @@
 //! exactly, and the step grid is a deterministic function of the event times. The applied torque
 //! is constant over `[t0, t1]` (zero-order hold). After every sub-step the state is checked for
 //! divergence. No allocation: the stage buffers are preallocated. Generic over [`OdePlant`]
-//! (monomorphised: the planar plant's code path is the same as before the spatial plant existed).
+//! (monomorphised: the planar plant's code path has no dispatch for other plants).
 //!
 //! **Dormand–Prince 5(4)** (Hairer, Nørsett & Wanner, *Solving ODEs I*, §II.5, Table 5.2): seven
 //! stages, first same as last (six evaluations per accepted step), local extrapolation (the

@@ -260,8 +260,8 @@ impl SensorInbox {
         SensorInbox {
             latest: SensorSnapshot::new(nj, k3),
             // Filled by the first `store`: most runs never send a sensor frame, and building
-            // 256 snapshots (1 024 allocations) was a tenth of a short run's start-up
-            // (callgrind, docs/benchmarks.md "Fifth session").
+            // 256 snapshots (1 024 allocations) costs a tenth of a short run's start-up
+            // (callgrind, docs/benchmarks.md "Whole runs").
             pool: Vec::new(),
             seq: 0,
             latest_seq: None,

@@ -1,4 +1,4 @@
-//! Issue 13 at the simulator level: the plant runs through kinematic singularities (it stops
+//! Hardening, simulator level: the plant runs through kinematic singularities (it stops
 //! only where a quantity it needs is undefined), no non-finite value is ever written to a
 //! trace, and an unrepresentable step count is an error, not a hang.
 use etcoop_model::algorithms::{forward_kinematics::forward_kinematics, jacobian::tool_jacobian};

@@ -1,4 +1,4 @@
-//! Physical witnesses of the closed-chain plant (issue 2, "What it must show"):
+//! Physical witnesses of the closed-chain plant:
 //! gravity compensation at the paper's start pose, energy conservation without gravity,
 //! a passive run that falls and swings, determinism, and divergence reporting.
 //!

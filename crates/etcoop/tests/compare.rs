@@ -322,7 +322,7 @@ fn claim_remark4_xi_trend() {
     assert_claim("remark4");
 }
 
-// Issue 7's checks of the default law.
+// The targets of the default law.
 
 #[test]
 fn default_law_meets_its_targets() {

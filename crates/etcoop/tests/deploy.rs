@@ -1,7 +1,7 @@
 //! The real deployment, end to end on loopback: `etcoop serve-plant` and `etcoop control` as two
 //! processes over authenticated UDP (docs/deploy.md).
 //!
-//! - lockstep: the pair's trace.csv equals `etcoop run` of the same scenario at this commit,
+//! - lockstep: the pair's trace.csv equals `etcoop run` of the same scenario in the same build,
 //!   byte for byte but for the run's parameter-estimate columns `lambda_*` (Λ̂ lives in the
 //!   controller program, so the plant's trace has none; docs/outputs.md), also with an adversary in the path (replays, bit flips, truncations, random
 //!   datagrams in both directions: every one counted as rejected) and under sending-side loss,

@@ -399,7 +399,7 @@ fn outputs_never_replace_what_is_not_a_regular_file() {
         "{:?}",
         files(&d)
     );
-    // A regular file is replaced as before.
+    // A regular file is replaced.
     let plain = d.join("plain.urdf");
     std::fs::write(&plain, "old").unwrap();
     let o = etcoop(&["export-urdf", "paper", "--out", &s(&plain)]);
@@ -485,13 +485,13 @@ fn outputs_never_replace_what_is_not_a_regular_file() {
 #[test]
 fn every_read_is_bounded_whatever_the_file() {
     use std::io::Write as _;
-    // /dev/zero used to be read until memory ran out.
+    // /dev/zero is refused at the size limit, not read until memory runs out.
     refused(
         &["run", "/dev/zero"],
         "/dev/zero",
         "exceeds the limit of 1048576 bytes",
     );
-    // 5 MB through a pipe (`<(…)`, /dev/stdin) used to be accepted.
+    // 5 MB through a pipe (`<(…)`, /dev/stdin) is refused.
     let mut child = Command::new(env!("CARGO_BIN_EXE_etcoop"))
         .args(["run", "/dev/stdin", "--out", "/nonexistent/never"])
         .stdin(Stdio::piped())

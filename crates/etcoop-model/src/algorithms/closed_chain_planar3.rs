@@ -453,7 +453,7 @@ pub(crate) fn applies(sys: &SystemModel) -> bool {
 /// `ws.qdd`, `ws.xodd`, `ws.wrench`, `ws.eps` and `ws.eps_dot` (the same values), for the
 /// integrator's stages ([`closed_chain_acceleration`](super::closed_chain::closed_chain_acceleration)).
 /// `Err(())` when a Cholesky pivot fails: the caller re-runs the general path, which names the
-/// failing matrix, row and pivot exactly as before.
+/// failing matrix, row and pivot.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn closed_chain_planar3<const FULL: bool>(
     sys: &SystemModel,

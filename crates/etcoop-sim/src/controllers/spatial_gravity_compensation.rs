@@ -1,8 +1,7 @@
 //! Model-based gravity compensation for a spatial plant: `τ = G_r(q) + Jᵀ(q) W†(x_o) G_o`
 //! (theory §4 in 3-D), computed from the controller's *belief* [`SpatialSystem`]. With an exact
 //! belief it holds the object still with `F_i = W_i† G_o` (for the paper-3d system with its
-//! symmetric grasps: `(0, 0, m_o g/2, 0, 0, 0)` per arm). The stand-in controller of `paper-3d`
-//! until the 3-D control laws exist.
+//! symmetric grasps: `(0, 0, m_o g/2, 0, 0, 0)` per arm).
 //!
 //! Inputs: q and the 3-D object pose of the measurement ([`Measurement::spatial`]; an error if
 //! absent). No state. No allocation per update.

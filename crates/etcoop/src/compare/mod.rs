@@ -112,7 +112,7 @@ fn output_error(p: &Path, e: std::io::Error) -> anyhow::Error {
 /// `etcoop compare`.
 pub fn command(base: &str, out: &Path, sets: &[String]) -> Result<std::process::ExitCode> {
     // A base that does not load goes to the planar study, whose validation reports the error
-    // (exit 2) as before.
+    // (exit 2).
     let spatial = etcoop_scenario::load(base, sets).is_ok_and(|c| c.spatial.is_some());
     if spatial {
         drive(&Paper3dStudy, base, out, sets)
