@@ -2,7 +2,7 @@
 //! the scenario layer: it runs, transmits less than TT, tracks, the payload adaptation measurably
 //! helps (IAV of the errors with the adaptation off vs on), the wrist-servo mode runs, and the
 //! 3-D laws are refused by name where they do not apply. Figures printed with `--nocapture`;
-//! the measured ones are in docs/theory.md §13 and README.
+//! the measured ones are in docs/theory.md §13 and docs/tour.md.
 use etcoop_sim::metrics::Metrics;
 
 fn metrics(sets: &[&str]) -> Metrics {
