@@ -10,8 +10,8 @@
 //! normal to the plane), a gear ratio `Ge` and rotor inertia `I_m` of the motor driving its joint
 //! (reflected inertia `Ge² I_m` on the mass-matrix diagonal), and the joint friction
 //! `B(q̇) = b q̇ + f_c tanh(q̇/ω_c)`: viscous `b` plus Coulomb `f_c`, regularised by `tanh` with the
-//! velocity scale `ω_c` so that the plant stays smooth for RK4 (the same form as the spatial
-//! chain's `SpatialBody::friction_torque`).
+//! velocity scale `ω_c` so that the plant stays smooth for RK4 (one law for the planar and the
+//! spatial chain: [`crate::friction::joint_friction_torque`]).
 //! The tool point is `tool_offset` in the last link's frame (default: its tip) and the tool angle
 //! is `θ_n + tool_angle`.
 //!
@@ -81,11 +81,12 @@ impl Link {
     /// Joint friction torque `b q̇ + f_c tanh(q̇/ω_c)`, N·m.
     #[inline]
     pub fn friction_torque(&self, qd: f64) -> f64 {
-        let mut t = self.friction * qd;
-        if self.coulomb > 0.0 {
-            t += self.coulomb * (qd / self.coulomb_velocity).tanh();
-        }
-        t
+        crate::friction::joint_friction_torque(
+            self.friction,
+            self.coulomb,
+            self.coulomb_velocity,
+            qd,
+        )
     }
 
     /// Reflected rotor inertia `Ge² I_m`.

@@ -21,6 +21,7 @@
 pub mod algorithms;
 pub mod arm;
 pub mod error;
+pub mod friction;
 pub mod linalg;
 pub mod object;
 pub mod presets;

@@ -234,14 +234,8 @@ pub fn compile(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
             ));
         }
     }
-    if let Disturbance::Paper { scale } = spec.disturbance {
-        if !scale.is_finite() {
-            return Err(field(
-                "disturbance.scale",
-                format!("must be finite, got {scale}"),
-            ));
-        }
-    }
+    let dofs: Vec<usize> = model.arms.iter().map(|a| a.dof()).collect();
+    check_disturbance(&spec.disturbance, &dofs)?;
     // Start configuration: reachable and non-singular.
     model.grasp_configuration(x0).map_err(model_error)?;
     let p = &spec.plant;
@@ -711,6 +705,36 @@ fn check_controller(c: &ControllerSpec) -> Result<(), ScenarioError> {
     }
 }
 
+/// The `[disturbance]` section, planar or spatial: a finite scale, and the profile's joints
+/// distinct and present in every arm (`dofs`: joints per arm).
+pub(crate) fn check_disturbance(d: &Disturbance, dofs: &[usize]) -> Result<(), ScenarioError> {
+    let Disturbance::Paper { scale, joints } = d else {
+        return Ok(());
+    };
+    if !scale.is_finite() {
+        return Err(field(
+            "disturbance.scale",
+            format!("must be finite, got {scale}"),
+        ));
+    }
+    let n = dofs.iter().copied().min().unwrap_or(0);
+    for (c, &j) in joints.iter().enumerate() {
+        if !(1..=n).contains(&j) {
+            return Err(field(
+                format!("disturbance.joints[{c}]"),
+                format!("must be a joint of every arm, 1 to {n}, got {j}"),
+            ));
+        }
+        if joints[..c].contains(&j) {
+            return Err(field(
+                format!("disturbance.joints[{c}]"),
+                format!("joint {j} is listed twice"),
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// The controller's belief of the system: the plant's masses, inertias and friction scaled by
 /// the `[belief]` factors and then by `1 + model_error` (masses and inertias; the controller's
 /// own extra error); geometry and the friction's regularisation exact.
@@ -769,9 +793,10 @@ impl Compiled {
                 )
                 .with_servos(crate::spatial::servos(&self.spec.controller, &s.model));
                 match &s.rapier {
-                    Some(o) => {
-                        etcoop_sim::rapier_plant::RapierSpatialPlant::new(exact, o.clone()).into()
-                    }
+                    #[cfg(feature = "rapier")]
+                    Some(o) => etcoop_rapier::RapierSpatialPlant::new(exact, o.clone()).into(),
+                    #[cfg(not(feature = "rapier"))]
+                    Some(o) => match *o {},
                     None => exact.into(),
                 }
             }

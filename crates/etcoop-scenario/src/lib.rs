@@ -4,6 +4,11 @@
 //! `deny_unknown_fields` ([`spec`], errors carry the field path) → [`compile()`] (validation once,
 //! at the boundary) → a [`Compiled`] scenario the simulator runs. Built-in scenarios in
 //! [`builtins`]. The format is documented in `docs/scenarios.md`.
+//!
+//! Cargo feature `rapier` (off by default): `plant.engine = "rapier"` builds the rapier3d engine
+//! of `etcoop-rapier` ([`spatial::ENGINES`] lists the engines of a build). Without it such a
+//! scenario is an error at `plant.engine` naming the feature; the CLI and the Python package turn
+//! it on.
 #![warn(missing_docs)]
 
 pub mod builtins;

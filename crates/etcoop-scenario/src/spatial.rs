@@ -3,12 +3,12 @@
 //! arm is; then every arm must be, and the planar-only fields must be absent (and vice versa).
 //! Validation happens here, once, with the field paths of the file.
 use crate::compile::{
-    check_belief, check_interference, check_reference, check_trigger, check_trigger_signals, field,
-    finite, non_negative, positive, Compiled,
+    check_belief, check_disturbance, check_interference, check_reference, check_trigger,
+    check_trigger_signals, field, finite, non_negative, positive, Compiled,
 };
 use crate::error::ScenarioError;
 use crate::spec::{
-    ArmSpec, BeliefSpec, ControllerSpec, Engine, Evaluation, PlantSpec, RapierWeld, ScenarioSpec,
+    ArmSpec, BeliefSpec, ControllerSpec, Engine, Evaluation, PlantSpec, RapierSpec, ScenarioSpec,
 };
 use etcoop_model::spatial::presets::scorbot_er_vplus;
 use etcoop_model::spatial::se3::{rpy_to_rotation, Mat3, Pose, Vec3};
@@ -17,7 +17,6 @@ use etcoop_model::{ModelError, ObjectModel, SystemModel};
 use etcoop_sim::controllers::spatial_backstepping::{SpatialBacksteppingParams, SpatialMode};
 use etcoop_sim::disturbance::Disturbance;
 use etcoop_sim::plant::DivergenceLimits;
-use etcoop_sim::rapier_plant::{RapierError, RapierOptions, Weld};
 use etcoop_sim::spatial_plant::{JointServo, SpatialPlant, SpatialStart};
 use etcoop_sim::RunConfig;
 
@@ -32,9 +31,26 @@ pub struct SpatialScenario {
     pub rapier: Option<RapierOptions>,
 }
 
+/// The rapier engine's options in this build: `etcoop_rapier::RapierOptions` with the cargo
+/// feature `rapier`; without it a type with no value (no scenario can select the engine).
+#[cfg(feature = "rapier")]
+pub use etcoop_rapier::RapierOptions;
+/// The rapier engine's options in this build: `etcoop_rapier::RapierOptions` with the cargo
+/// feature `rapier`; without it a type with no value (no scenario can select the engine).
+#[cfg(not(feature = "rapier"))]
+#[derive(Clone, Debug, PartialEq)]
+pub enum RapierOptions {}
+
+/// The values of `plant.engine` this build runs (`rapier` only with the cargo feature `rapier`).
+pub const ENGINES: &[&str] = if cfg!(feature = "rapier") {
+    &["exact", "rapier"]
+} else {
+    &["exact"]
+};
+
 /// The engine options of `[plant]`: `Some` for `engine = "rapier"` (its `[plant.rapier]` table,
 /// defaults where absent, validated with field paths); `[plant.rapier]` without that engine is an
-/// error.
+/// error, and so is `engine = "rapier"` in a build without the feature `rapier`.
 pub fn rapier_options(p: &PlantSpec) -> Result<Option<RapierOptions>, ScenarioError> {
     match (p.engine, &p.rapier) {
         (Engine::Exact, None) => Ok(None),
@@ -42,28 +58,42 @@ pub fn rapier_options(p: &PlantSpec) -> Result<Option<RapierOptions>, ScenarioEr
             "plant.rapier",
             "engine options for plant.engine = \"rapier\"; remove them or set the engine",
         )),
-        (Engine::Rapier, r) => {
-            let r = r.clone().unwrap_or_default();
-            let o = RapierOptions {
-                dt: r.dt,
-                solver_iterations: r.solver_iterations,
-                pgs_iterations: r.pgs_iterations,
-                weld: match r.weld {
-                    RapierWeld::Multibody => Weld::Multibody,
-                    RapierWeld::Impulse => Weld::Impulse,
-                },
-            };
-            o.validate("plant.rapier").map_err(|e| match e {
-                RapierError::InvalidOption {
-                    field: f,
-                    reason,
-                    value,
-                } => field(f, format!("{reason}, got {value}")),
-                other => field("plant.rapier", other.to_string()),
-            })?;
-            Ok(Some(o))
-        }
+        (Engine::Rapier, r) => rapier_engine(&r.clone().unwrap_or_default()).map(Some),
     }
+}
+
+#[cfg(feature = "rapier")]
+fn rapier_engine(r: &RapierSpec) -> Result<RapierOptions, ScenarioError> {
+    use crate::spec::RapierWeld;
+    use etcoop_rapier::{RapierError, Weld};
+    let o = RapierOptions {
+        dt: r.dt,
+        solver_iterations: r.solver_iterations,
+        pgs_iterations: r.pgs_iterations,
+        weld: match r.weld {
+            RapierWeld::Multibody => Weld::Multibody,
+            RapierWeld::Impulse => Weld::Impulse,
+        },
+    };
+    o.validate("plant.rapier").map_err(|e| match e {
+        RapierError::InvalidOption {
+            field: f,
+            reason,
+            value,
+        } => field(f, format!("{reason}, got {value}")),
+        other => field("plant.rapier", other.to_string()),
+    })?;
+    Ok(o)
+}
+
+#[cfg(not(feature = "rapier"))]
+fn rapier_engine(_: &RapierSpec) -> Result<RapierOptions, ScenarioError> {
+    Err(field(
+        "plant.engine",
+        "`rapier` is not in this build: etcoop-scenario was built without its cargo feature \
+         `rapier` (the etcoop CLI and the Python package turn it on by default); use `exact`, \
+         or build with `--features rapier`",
+    ))
 }
 
 /// The preset names of spatial arms.
@@ -125,6 +155,9 @@ pub fn require_planar(spec: &ScenarioSpec) -> Result<(), ScenarioError> {
             ("base_rpy", a.base_rpy.is_some()),
             ("q_guess", a.q_guess.is_some()),
             ("effort_limits", a.effort_limits.is_some()),
+            ("friction", a.friction.is_some()),
+            ("coulomb", a.coulomb.is_some()),
+            ("coulomb_velocity", a.coulomb_velocity.is_some()),
             ("tool_frame", a.tool_frame.is_some()),
             ("grasp.position", a.grasp.position.is_some()),
             ("grasp.rpy", a.grasp.rpy.is_some()),
@@ -240,20 +273,39 @@ fn build_arm(i: usize, a: &ArmSpec) -> Result<SpatialArm, ScenarioError> {
             ))
         }
     };
-    if let Some(e) = &a.effort_limits {
-        if e.len() != arm.dof() {
-            return Err(field(
-                format!("{pre}.effort_limits"),
-                format!(
-                    "needs {} values (one per joint), got {}",
-                    arm.dof(),
-                    e.len()
-                ),
-            ));
+    let dof = arm.dof();
+    let per_joint = |name: &str, v: &Option<Vec<f64>>| -> Result<Option<Vec<f64>>, ScenarioError> {
+        match v {
+            Some(e) if e.len() != dof => Err(field(
+                format!("{pre}.{name}"),
+                format!("needs {dof} values (one per joint), got {}", e.len()),
+            )),
+            _ => Ok(v.clone()),
         }
+    };
+    if let Some(e) = per_joint("effort_limits", &a.effort_limits)? {
         for (j, v) in e.iter().enumerate() {
             positive(&format!("{pre}.effort_limits[{j}]"), *v)?;
             arm.bodies[j].effort_limit = Some(*v);
+        }
+    }
+    // Joint friction: the same three parameters as a planar link's, per joint.
+    if let Some(e) = per_joint("friction", &a.friction)? {
+        for (j, v) in e.iter().enumerate() {
+            non_negative(&format!("{pre}.friction[{j}]"), *v)?;
+            arm.bodies[j].friction = *v;
+        }
+    }
+    if let Some(e) = per_joint("coulomb", &a.coulomb)? {
+        for (j, v) in e.iter().enumerate() {
+            non_negative(&format!("{pre}.coulomb[{j}]"), *v)?;
+            arm.bodies[j].coulomb = *v;
+        }
+    }
+    if let Some(e) = per_joint("coulomb_velocity", &a.coulomb_velocity)? {
+        for (j, v) in e.iter().enumerate() {
+            positive(&format!("{pre}.coulomb_velocity[{j}]"), *v)?;
+            arm.bodies[j].coulomb_velocity = *v;
         }
     }
     Ok(arm)
@@ -391,12 +443,8 @@ pub fn compile_spatial(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
         positive(n, v)?;
     }
     non_negative("plant.min_sigma", limits.min_sigma)?;
-    if !matches!(spec.disturbance, Disturbance::None) {
-        return Err(field(
-            "disturbance.kind",
-            "the paper's disturbance is defined for the planar 3R arms; a spatial scenario supports `none`",
-        ));
-    }
+    let dofs: Vec<usize> = model.arms.iter().map(|a| a.dof()).collect();
+    check_disturbance(&spec.disturbance, &dofs)?;
     check_belief(&spec.belief)?;
     match &spec.controller {
         ControllerSpec::None => {}

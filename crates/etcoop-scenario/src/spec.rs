@@ -283,12 +283,13 @@ pub struct RapierSpec {
 }
 
 impl Default for RapierSpec {
+    /// The engine's defaults (`etcoop_rapier::RapierOptions::default()`; a test of the `rapier`
+    /// feature checks that they agree).
     fn default() -> Self {
-        let o = etcoop_sim::rapier_plant::RapierOptions::default();
         RapierSpec {
-            dt: o.dt,
-            solver_iterations: o.solver_iterations,
-            pgs_iterations: o.pgs_iterations,
+            dt: 1e-3,
+            solver_iterations: 40,
+            pgs_iterations: 1,
             weld: RapierWeld::Multibody,
         }
     }
@@ -444,6 +445,18 @@ pub struct ArmSpec {
     /// the URDF's).
     #[serde(default)]
     pub effort_limits: Option<Vec<f64>>,
+    /// Spatial: viscous joint friction `b` per joint, N·m·s/rad, replacing the model's (default:
+    /// the preset's, 0, or the URDF's `<dynamics damping>`); a planar arm gives it per link.
+    #[serde(default)]
+    pub friction: Option<Vec<f64>>,
+    /// Spatial: Coulomb friction level `f_c` per joint, N·m (smoothed: `f_c tanh(q̇/ω_c)`),
+    /// replacing the model's (default: the preset's, 0, or the URDF's `<dynamics friction>`).
+    #[serde(default)]
+    pub coulomb: Option<Vec<f64>>,
+    /// Spatial: velocity scale `ω_c` of the smoothed Coulomb friction per joint, rad/s
+    /// (default: the model's, 0.05).
+    #[serde(default)]
+    pub coulomb_velocity: Option<Vec<f64>>,
     /// Tool point in the last link frame, m (default: the last link's tip).
     #[serde(default)]
     pub tool_offset: Option<[f64; 2]>,
@@ -730,6 +743,8 @@ mod shadow {
     pub struct PaperDisturbance {
         #[serde(default)]
         scale: f64,
+        #[serde(default)]
+        joints: [usize; 3],
     }
     #[derive(Deserialize)]
     #[serde(deny_unknown_fields)]

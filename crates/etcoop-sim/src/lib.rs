@@ -1,7 +1,8 @@
 //! # etcoop-sim
 //!
 //! The sampled-data closed loop around the closed-chain plant of `etcoop-model`:
-//! [`plant`] (state, derivative, divergence checks), [`integrator`] (fixed-step RK4 that stops
+//! [`plant`] (state, derivative, divergence checks), [`spatial_plant`] (the 3-D one),
+//! [`engine`] (the interface of an external 3-D engine), [`plant_kind`] (the plant a run drives), [`integrator`] (fixed-step RK4 that stops
 //! exactly at event instants), [`disturbance`], [`controllers`] (one per file behind the
 //! [`controllers::Controller`] trait), [`triggers`], [`sensors`], [`kernels`] (TrueTime-class node CPUs and schedulers), [`simulation`] (the steppable
 //! loop and its documented step sequence: plant side, controller side, link), [`config`] (what a
@@ -12,6 +13,7 @@
 pub mod config;
 pub mod controllers;
 pub mod disturbance;
+pub mod engine;
 pub mod error;
 pub mod identifiability;
 pub mod integrator;
@@ -20,7 +22,6 @@ pub mod linearize;
 pub mod metrics;
 pub mod plant;
 pub mod plant_kind;
-pub mod rapier_plant;
 pub mod reference;
 pub mod sensors;
 pub mod simulation;

@@ -112,7 +112,7 @@ fn config(msg: String) -> SimError {
 
 impl MinimalChain {
     /// The chart of `plant` (a copy is kept), with the joint configuration of the flat plant
-    /// state `y_ref` as the inverse-kinematics start of a spatial chain. A rapier plant is
+    /// state `y_ref` as the inverse-kinematics start of a spatial chain. A plant on an external engine is
     /// linearised on its exact model. Fails for systems the charts do not cover.
     pub fn new(plant: &PlantKind, y_ref: &[f64]) -> Result<Self, SimError> {
         if y_ref.len() != plant.state_len() {
@@ -133,7 +133,7 @@ impl MinimalChain {
                 }
                 Chart::Planar(Box::new(p.clone()))
             }
-            PlantKind::Spatial(_) | PlantKind::Rapier(_) => {
+            PlantKind::Spatial(_) | PlantKind::Engine(_) => {
                 let p = plant.spatial().expect("a spatial plant").clone();
                 if dofs != [5, 5] {
                     return Err(config(format!(

@@ -3,13 +3,15 @@
 //! enum only: initial state, evaluation and divergence checks, integration to the next event,
 //! sensor sampling, trace columns and rows, wrenches. Dispatch happens once per call (a match on
 //! the variant), so the planar code path is the one it always was; inside, the integrator is
-//! generic over [`OdePlant`](crate::integrator::OdePlant). Another engine (e.g. a physics
-//! library stepping its own multibody) adds one variant here.
+//! generic over [`OdePlant`](crate::integrator::OdePlant). An external engine (a physics
+//! library stepping its own multibody, such as rapier in `etcoop-rapier`) is the boxed
+//! [`PlantKind::Engine`] variant behind the [`SpatialEngine`] trait, dynamically dispatched; the
+//! planar and the exact spatial plant stay unboxed and statically dispatched.
 use crate::config::RunConfig;
+use crate::engine::SpatialEngine;
 use crate::error::SimError;
 use crate::integrator::Rk4;
 use crate::plant::Plant;
-use crate::rapier_plant::RapierSpatialPlant;
 use crate::sensors::SensorSampler;
 use crate::simulation::record::{
     fill_row, fill_row_spatial, spatial_trace_columns, trace_columns, Record,
@@ -17,8 +19,8 @@ use crate::simulation::record::{
 use crate::spatial_plant::SpatialPlant;
 use etcoop_model::algorithms::grasp_map::internal_wrench;
 
-/// A plant of either kind. (Unboxed: one plant per run, and the planar variant keeps its
-/// direct layout.)
+/// A plant of any kind. (The exact plants unboxed: one plant per run, and the planar variant
+/// keeps its direct layout.)
 #[derive(Clone, Debug)]
 #[allow(clippy::large_enum_variant)]
 pub enum PlantKind {
@@ -26,9 +28,9 @@ pub enum PlantKind {
     Planar(Plant),
     /// Spatial arms, 6-DOF object.
     Spatial(SpatialPlant),
-    /// The spatial system on the rapier3d engine (`plant.engine = "rapier"`), with its exact
-    /// plant as a shadow for kinematics, checks and trace rows.
-    Rapier(RapierSpatialPlant),
+    /// The spatial system on an external engine (e.g. `plant.engine = "rapier"`), with its
+    /// exact plant as a shadow for kinematics, checks and trace rows (crate::engine).
+    Engine(Box<dyn SpatialEngine>),
 }
 
 impl From<Plant> for PlantKind {
@@ -43,9 +45,9 @@ impl From<SpatialPlant> for PlantKind {
     }
 }
 
-impl From<RapierSpatialPlant> for PlantKind {
-    fn from(p: RapierSpatialPlant) -> Self {
-        PlantKind::Rapier(p)
+impl From<Box<dyn SpatialEngine>> for PlantKind {
+    fn from(p: Box<dyn SpatialEngine>) -> Self {
+        PlantKind::Engine(p)
     }
 }
 
@@ -55,7 +57,7 @@ impl PlantKind {
         match self {
             PlantKind::Planar(p) => p.nj(),
             PlantKind::Spatial(p) => p.nj(),
-            PlantKind::Rapier(p) => p.exact.nj(),
+            PlantKind::Engine(p) => p.exact().nj(),
         }
     }
 
@@ -64,7 +66,7 @@ impl PlantKind {
         match self {
             PlantKind::Planar(p) => p.dofs(),
             PlantKind::Spatial(p) => p.dofs(),
-            PlantKind::Rapier(p) => p.exact.dofs(),
+            PlantKind::Engine(p) => p.exact().dofs(),
         }
     }
 
@@ -77,7 +79,7 @@ impl PlantKind {
     pub fn task_dim(&self) -> usize {
         match self {
             PlantKind::Planar(_) => 3,
-            PlantKind::Spatial(_) | PlantKind::Rapier(_) => 6,
+            PlantKind::Spatial(_) | PlantKind::Engine(_) => 6,
         }
     }
 
@@ -91,7 +93,7 @@ impl PlantKind {
         match self {
             PlantKind::Planar(p) => p.state_len(),
             PlantKind::Spatial(p) => p.state_len(),
-            PlantKind::Rapier(p) => p.exact.state_len(),
+            PlantKind::Engine(p) => p.exact().state_len(),
         }
     }
 
@@ -100,7 +102,7 @@ impl PlantKind {
         match self {
             PlantKind::Planar(p) => p.initial_state(cfg.x0, cfg.v0),
             PlantKind::Spatial(p) => p.initial_state(),
-            PlantKind::Rapier(p) => p.initial_state(),
+            PlantKind::Engine(p) => p.initial_state(),
         }
     }
 
@@ -110,7 +112,7 @@ impl PlantKind {
         match self {
             PlantKind::Planar(p) => p.evaluate(t, y, tau),
             PlantKind::Spatial(p) => p.evaluate(t, y, tau),
-            PlantKind::Rapier(p) => p.evaluate(t, y, tau),
+            PlantKind::Engine(p) => p.evaluate(t, y, tau),
         }
     }
 
@@ -122,7 +124,7 @@ impl PlantKind {
                 p.check(t, y)?;
                 p.check_sigma(t)
             }
-            PlantKind::Rapier(p) => p.check(t, y),
+            PlantKind::Engine(p) => p.check(t, y),
         }
     }
 
@@ -139,7 +141,7 @@ impl PlantKind {
         match self {
             PlantKind::Planar(p) => rk.integrate(p, t0, t1, y, tau),
             PlantKind::Spatial(p) => rk.integrate(p, t0, t1, y, tau),
-            PlantKind::Rapier(p) => p.integrate(rk, t0, t1, y, tau),
+            PlantKind::Engine(p) => p.integrate(rk, t0, t1, y, tau),
         }
     }
 
@@ -150,7 +152,7 @@ impl PlantKind {
                 let (q, qd, xo, xod) = p.split(y);
                 sampler.sample(t, q, qd, xo, xod, &p.ws.wrench);
             }
-            PlantKind::Spatial(_) | PlantKind::Rapier(_) => {
+            PlantKind::Spatial(_) | PlantKind::Engine(_) => {
                 let p = self.spatial().expect("a spatial plant");
                 let (q, qd, x, nu) = p.split(y);
                 let t3 = x.translation;
@@ -172,7 +174,7 @@ impl PlantKind {
         match self {
             PlantKind::Planar(p) => &p.ws.wrench,
             PlantKind::Spatial(p) => &p.ws.wrench,
-            PlantKind::Rapier(p) => &p.exact.ws.wrench,
+            PlantKind::Engine(p) => &p.exact().ws.wrench,
         }
     }
 
@@ -181,7 +183,7 @@ impl PlantKind {
         match self {
             PlantKind::Planar(p) => internal_wrench(&p.ws.wt, &p.ws.wrench, out),
             PlantKind::Spatial(p) => p.internal_wrench(out),
-            PlantKind::Rapier(p) => p.exact.internal_wrench(out),
+            PlantKind::Engine(p) => p.exact().internal_wrench(out),
         }
     }
 
@@ -190,7 +192,7 @@ impl PlantKind {
         match self {
             PlantKind::Planar(p) => p.constraint_residual(),
             PlantKind::Spatial(p) => p.constraint_residual(),
-            PlantKind::Rapier(p) => p.exact.constraint_residual(),
+            PlantKind::Engine(p) => p.exact().constraint_residual(),
         }
     }
 
@@ -199,8 +201,8 @@ impl PlantKind {
         match self {
             PlantKind::Planar(p) => trace_columns(p.dofs(), with_reference, with_signals),
             PlantKind::Spatial(p) => spatial_trace_columns(p.dofs(), with_reference, with_signals),
-            PlantKind::Rapier(p) => {
-                spatial_trace_columns(p.exact.dofs(), with_reference, with_signals)
+            PlantKind::Engine(p) => {
+                spatial_trace_columns(p.exact().dofs(), with_reference, with_signals)
             }
         }
     }
@@ -210,7 +212,7 @@ impl PlantKind {
         match self {
             PlantKind::Planar(p) => fill_row(row, p, y, rec),
             PlantKind::Spatial(p) => fill_row_spatial(row, p, y, rec),
-            PlantKind::Rapier(p) => fill_row_spatial(row, &p.exact, y, rec),
+            PlantKind::Engine(p) => fill_row_spatial(row, p.exact(), y, rec),
         }
     }
 
@@ -228,7 +230,7 @@ impl PlantKind {
                 let (_, _, xo, xod) = p.split(y);
                 (xo, xod)
             }
-            PlantKind::Spatial(_) | PlantKind::Rapier(_) => {
+            PlantKind::Spatial(_) | PlantKind::Engine(_) => {
                 let p = self.spatial().expect("a spatial plant");
                 let (_, _, x, nu) = p.split(y);
                 let r = x.rotation;
@@ -245,7 +247,7 @@ impl PlantKind {
     pub fn planar(&self) -> Option<&Plant> {
         match self {
             PlantKind::Planar(p) => Some(p),
-            PlantKind::Spatial(_) | PlantKind::Rapier(_) => None,
+            PlantKind::Spatial(_) | PlantKind::Engine(_) => None,
         }
     }
 
@@ -253,16 +255,30 @@ impl PlantKind {
     pub fn spatial(&self) -> Option<&SpatialPlant> {
         match self {
             PlantKind::Spatial(p) => Some(p),
-            PlantKind::Rapier(p) => Some(&p.exact),
+            PlantKind::Engine(p) => Some(p.exact()),
             PlantKind::Planar(_) => None,
         }
     }
 
-    /// The rapier engine, if the plant runs on it.
-    pub fn rapier(&self) -> Option<&RapierSpatialPlant> {
+    /// The spatial system on an external engine.
+    pub fn from_engine(engine: impl SpatialEngine + 'static) -> Self {
+        PlantKind::Engine(Box::new(engine))
+    }
+
+    /// The external engine, if the plant runs on one.
+    pub fn engine(&self) -> Option<&dyn SpatialEngine> {
         match self {
-            PlantKind::Rapier(p) => Some(p),
+            PlantKind::Engine(p) => Some(p.as_ref()),
             _ => None,
+        }
+    }
+
+    /// The name of the engine that advances the state: `exact` for the closed-chain plants,
+    /// else the external engine's.
+    pub fn engine_name(&self) -> &'static str {
+        match self {
+            PlantKind::Planar(_) | PlantKind::Spatial(_) => "exact",
+            PlantKind::Engine(p) => p.name(),
         }
     }
 }

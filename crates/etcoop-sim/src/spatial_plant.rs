@@ -1,6 +1,8 @@
 //! The spatial plant: the 3-D closed chain of `etcoop-model` (theory §4 in 3-D) as an ODE with a
 //! flat state `y = [q (Σn), q̇ (Σn), p_o (3), quat_o (4: w, x, y, z), ν_o (6: v_o, ω_o)]`,
-//! the joint disturbance, actuator saturation at the effort limits, and the divergence checks.
+//! the joint disturbance, the joint friction of the model's bodies (`b q̇ + f_c tanh(q̇/ω_c)`,
+//! the same law as the planar plant's, `etcoop_model::friction`), actuator saturation at the
+//! effort limits, and the divergence checks.
 //!
 //! Orientation: the object's rotation is a unit quaternion integrated with the world-frame
 //! angular velocity, `quaṫ = ½ (0, ω_o) ⊗ quat`; RK4 integrates all 4 components and the
@@ -389,6 +391,34 @@ impl SpatialPlant {
         let w = Vec3::new(nu[3], nu[4], nu[5]);
         let iw = x.rotation * self.model.object.inertia * x.rotation.transpose();
         e + 0.5 * self.model.object.mass * v.norm_squared() + 0.5 * w.dot(&(iw * w))
+    }
+}
+
+impl SpatialPlant {
+    /// Potential energy `Σ m g z` of the arms' bodies and the object (gravity along −z) at the
+    /// state of the last evaluation; `y` supplies the object height.
+    pub fn potential_energy(&self, y: &[f64]) -> f64 {
+        let g = self.model.gravity;
+        let mut e = 0.0;
+        for (a, d) in self.model.arms.iter().zip(&self.ws.arms) {
+            for (b, c) in a.bodies.iter().zip(&d.com_w) {
+                e += b.mass * g * c.z;
+            }
+        }
+        e + self.model.object.mass * g * y[2 * self.nj() + 2]
+    }
+
+    /// Power dissipated by joint friction, `q̇ᵀ B(q̇)` (W), at state `y`.
+    pub fn friction_power(&self, y: &[f64]) -> f64 {
+        let nj = self.nj();
+        let qd = &y[nj..2 * nj];
+        self.model
+            .arms
+            .iter()
+            .flat_map(|a| &a.bodies)
+            .zip(qd)
+            .map(|(b, v)| v * b.friction_torque(*v))
+            .sum()
     }
 }
 

@@ -69,11 +69,12 @@ impl SpatialBody {
     /// Joint friction torque `b q̇ + f_c tanh(q̇/ω_c)`.
     #[inline]
     pub fn friction_torque(&self, qd: f64) -> f64 {
-        let mut t = self.friction * qd;
-        if self.coulomb > 0.0 {
-            t += self.coulomb * (qd / self.coulomb_velocity).tanh();
-        }
-        t
+        crate::friction::joint_friction_torque(
+            self.friction,
+            self.coulomb,
+            self.coulomb_velocity,
+            qd,
+        )
     }
 }
 

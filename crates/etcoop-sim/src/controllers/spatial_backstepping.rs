@@ -313,7 +313,7 @@ impl Controller for SpatialBackstepping {
         use crate::plant_kind::PlantKind;
         let model = match plant {
             PlantKind::Spatial(p) => &p.model,
-            PlantKind::Rapier(p) => &p.exact.model,
+            PlantKind::Engine(p) => &p.exact().model,
             PlantKind::Planar(_) => return None,
         };
         let truth = super::spatial_task_space::system_parameters(model);

@@ -1,5 +1,6 @@
-//! The spatial system on the rapier3d engine (`etcoop-rapier`, docs/theory.md §12) behind the
-//! loop's plant interface: `plant.engine = "rapier"`.
+//! The spatial system on the rapier3d engine (docs/theory.md §12) behind the simulator's engine
+//! interface ([`SpatialEngine`]): `plant.engine = "rapier"`. A [`RapierSpatialPlant`] becomes the
+//! loop's plant with `PlantKind::from(plant)`.
 //!
 //! The engine steps its own world; this wrapper mirrors its state into the flat spatial state
 //! `y = [q, q̇, p_o, quat_o, ν_o]` after every integration, so sensors, trace rows and
@@ -15,13 +16,18 @@
 //!
 //! Time: an integration `[t0, t1]` is split into `⌈(t1 − t0)/dt⌉` equal rapier steps of at most
 //! `dt`, so it lands exactly on event instants; the disturbance is evaluated at the start of each
-//! step (the exact plant evaluates it at every RK4 stage).
-use crate::error::SimError;
-use crate::integrator::Rk4;
-use crate::spatial_plant::SpatialPlant;
+//! step (the exact plant evaluates it at every RK4 stage). Joint friction is the model's (the
+//! same `SpatialBody` parameters the exact plant reads): viscous `b` as rapier's joint damping,
+//! Coulomb `f_c` as its dry joint friction ([`crate::engine`]).
+use crate::engine::RapierOptions;
+use crate::error::RapierError;
+use crate::RapierPlant;
 use etcoop_model::spatial::se3::{rotation_to_quat, Pose};
-use etcoop_rapier::RapierPlant;
-pub use etcoop_rapier::{RapierError, RapierOptions, Weld, MAX_DT};
+use etcoop_sim::engine::SpatialEngine;
+use etcoop_sim::error::SimError;
+use etcoop_sim::integrator::Rk4;
+use etcoop_sim::plant_kind::PlantKind;
+use etcoop_sim::spatial_plant::SpatialPlant;
 
 /// The rapier engine with its exact-plant shadow.
 pub struct RapierSpatialPlant {
@@ -85,10 +91,30 @@ impl RapierSpatialPlant {
     pub fn engine(&self) -> Option<&RapierPlant> {
         self.engine.as_ref()
     }
+}
+
+impl From<RapierSpatialPlant> for PlantKind {
+    fn from(p: RapierSpatialPlant) -> Self {
+        PlantKind::from_engine(p)
+    }
+}
+
+impl SpatialEngine for RapierSpatialPlant {
+    fn name(&self) -> &'static str {
+        "rapier"
+    }
+
+    fn exact(&self) -> &SpatialPlant {
+        &self.exact
+    }
+
+    fn restart(&self) -> Box<dyn SpatialEngine> {
+        Box::new(self.clone())
+    }
 
     /// The exact plant's initial state (inverse kinematics, admissible twist), and the rapier
     /// world built at it.
-    pub fn initial_state(&mut self) -> Result<Vec<f64>, SimError> {
+    fn initial_state(&mut self) -> Result<Vec<f64>, SimError> {
         let y = self.exact.initial_state()?;
         let nj = self.exact.nj();
         let twist: [f64; 6] = std::array::from_fn(|c| y[2 * nj + 7 + c]);
@@ -107,7 +133,7 @@ impl RapierSpatialPlant {
 
     /// Evaluate the shadow at `(t, y, τ)` and put rapier's wrenches in its workspace (once the
     /// engine has stepped).
-    pub fn evaluate(&mut self, t: f64, y: &[f64], tau: &[f64]) -> Result<(), SimError> {
+    fn evaluate(&mut self, t: f64, y: &[f64], tau: &[f64]) -> Result<(), SimError> {
         self.exact.evaluate(t, y, tau)?;
         if let (true, Some(e)) = (self.stepped, &self.engine) {
             self.exact
@@ -119,7 +145,7 @@ impl RapierSpatialPlant {
     }
 
     /// The exact plant's divergence checks on the mirrored state (σ_min included).
-    pub fn check(&mut self, t: f64, y: &[f64]) -> Result<(), SimError> {
+    fn check(&mut self, t: f64, y: &[f64]) -> Result<(), SimError> {
         self.exact.check(t, y)?;
         self.exact.check_sigma(t)
     }
@@ -127,7 +153,7 @@ impl RapierSpatialPlant {
     /// Step the engine from `t0` to exactly `t1` under `tau`, mirror its state into `y`, and end
     /// with the evaluation at `t1` and its check. Counts the rapier steps in `rk.steps` and the
     /// grasp residual in `rk.max_residual`.
-    pub fn integrate(
+    fn integrate(
         &mut self,
         rk: &mut Rk4,
         t0: f64,

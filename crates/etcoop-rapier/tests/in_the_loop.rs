@@ -1,34 +1,53 @@
-//! The rapier engine in the loop (`PlantKind::Rapier`, docs/theory.md §12): the paper's passive
-//! 3-D chain (zero torque from rest at the start pose) for 1 s through `Simulation` on rapier
-//! and on the exact spatial plant. The object pose of every trace row agrees to ≤ 1 mm, the
+//! The rapier engine in the loop (`PlantKind::Engine` with a `RapierSpatialPlant`,
+//! docs/theory.md §12): the paper's passive 3-D chain (zero torque from rest at the start pose)
+//! for 1 s through `Simulation` on rapier and on the exact spatial plant. The object pose of every trace row agrees to ≤ 1 mm, the
 //! grasp residual (the model's forward kinematics at rapier's joint angles against rapier's
 //! object pose) stays at the µm level, the wrench columns are rapier's and agree with the exact
-//! ones, and the run is deterministic. A held torque beyond the effort limits is clipped.
+//! ones, and the run is deterministic. With viscous joint friction on every joint and the paper's
+//! disturbance on joints 2–4 (the same model parameters and `Disturbance` both engines read) the
+//! two engines agree to ≤ 0.1 mm (measured 3.0e-5 m: the friction damps the motion), and the
+//! exact run moves by more than 1 mm from the frictionless, undisturbed one (measured 0.45 m).
 use etcoop_model::spatial::presets::{paper_3d_ik_guess, paper_3d_system};
 use etcoop_model::spatial::se3::Pose;
-use etcoop_rapier::RapierOptions;
+use etcoop_rapier::{RapierOptions, RapierSpatialPlant};
 use etcoop_sim::controllers::passive::Passive;
 use etcoop_sim::controllers::Controller;
 use etcoop_sim::disturbance::Disturbance;
 use etcoop_sim::plant::DivergenceLimits;
 use etcoop_sim::plant_kind::PlantKind;
-use etcoop_sim::rapier_plant::RapierSpatialPlant;
 use etcoop_sim::spatial_plant::{SpatialPlant, SpatialStart};
 use etcoop_sim::triggers::time_triggered::TimeTriggered;
 use etcoop_sim::{Blocks, RunConfig, Simulation, Status};
 
 fn exact() -> SpatialPlant {
+    exact_with(0.0, Disturbance::None)
+}
+
+/// The passive chain with viscous friction `b` on every joint and the disturbance `d`.
+fn exact_with(b: f64, d: Disturbance) -> SpatialPlant {
     let start = SpatialStart {
         pose: Pose::from_translation([0.15, 0.0, 0.1]),
         twist: [0.0; 6],
         q_guess: paper_3d_ik_guess(),
     };
-    SpatialPlant::new(
-        paper_3d_system(),
-        Disturbance::None,
-        DivergenceLimits::default(),
-        start,
-    )
+    let mut sys = paper_3d_system();
+    for body in sys.arms.iter_mut().flat_map(|a| a.bodies.iter_mut()) {
+        body.friction = b;
+    }
+    SpatialPlant::new(sys, d, DivergenceLimits::default(), start)
+}
+
+/// Largest distance between the object positions of two traces' rows.
+fn max_position_difference(a: &etcoop_sim::trace::Trace, b: &etcoop_sim::trace::Trace) -> f64 {
+    let mut dp: f64 = 0.0;
+    for r in 0..a.nrows() {
+        let d: f64 = ["px", "py", "pz"]
+            .iter()
+            .map(|c| (a.column(c).unwrap()[r] - b.column(c).unwrap()[r]).powi(2))
+            .sum();
+        dp = dp.max(d.sqrt());
+    }
+    dp
 }
 
 fn run(plant: PlantKind) -> (Simulation, Vec<u8>) {
@@ -98,4 +117,30 @@ fn rapier_in_the_loop_agrees_with_the_exact_plant() {
     assert_eq!(steps, 1000);
     let (_, csv2) = run(RapierSpatialPlant::new(exact(), RapierOptions::default()).into());
     assert_eq!(csv, csv2, "rapier runs are not deterministic");
+}
+
+#[test]
+fn rapier_with_friction_and_disturbance_agrees_with_the_exact_plant() {
+    let d = Disturbance::Paper {
+        scale: 1.0,
+        joints: [2, 3, 4],
+    };
+    let (se, _) = run(exact_with(0.5, d.clone()).into());
+    let rapier = RapierSpatialPlant::new(exact_with(0.5, d), RapierOptions::default());
+    let (sr, _) = run(rapier.into());
+    let (sf, _) = run(exact().into());
+    for s in [&se, &sr, &sf] {
+        assert_eq!(s.status(), Status::Finished, "{:?}", s.error());
+    }
+    let dp = max_position_difference(se.trace(), sr.trace());
+    let moved = max_position_difference(se.trace(), sf.trace());
+    println!(
+        "friction b = 0.5 and the paper disturbance on joints 2-4, 1 s: rapier vs exact max |Δp_o| {dp:.3e} m; \
+         exact with vs without them {moved:.3e} m"
+    );
+    assert!(dp <= 1e-4, "object position differs by {dp:.3e} m");
+    assert!(
+        moved > 1e-3,
+        "friction and disturbance change the run by only {moved:.3e} m"
+    );
 }
