@@ -693,12 +693,10 @@ fn check_controller(c: &ControllerSpec) -> Result<(), ScenarioError> {
         }
         ControllerSpec::EtSmc(p) => check_smc(p),
         ControllerSpec::EtAc(p) => check_ac(p),
-        ControllerSpec::Proposed3d(_) | ControllerSpec::Auab3d(_) | ControllerSpec::Ab3d(_) => {
-            Err(field(
-                "controller.kind",
-                "drives spatial arms only (the 3-D chain of theory §12); a planar scenario uses `proposed`, `auab`, `ab`",
-            ))
-        }
+        ControllerSpec::Spatial(_) => Err(field(
+            "controller.kind",
+            "holds spatial parameters; a planar scenario reads its law with the planar ones (load it from a scenario file)",
+        )),
         ControllerSpec::GravityCompensation { model_error } => {
             if !model_error.is_finite() || *model_error <= -1.0 {
                 return Err(field(
@@ -792,20 +790,11 @@ impl Compiled {
     /// A fresh controller for this scenario.
     pub fn controller(&self) -> Box<dyn Controller> {
         if let Some(s) = &self.spatial {
-            if let Some(c) =
-                crate::spatial::controller_3d(&self.spec.controller, &s.model, &self.spec.belief)
-            {
-                return c;
-            }
-            return match &self.spec.controller {
-                ControllerSpec::GravityCompensation { model_error } => Box::new(
-                    etcoop_sim::controllers::spatial_gravity_compensation::SpatialGravityCompensation::new(
-                        crate::spatial::belief_spatial(&s.model, &self.spec.belief, *model_error),
-                    ),
-                ),
-                // compile_spatial admits no other kind.
-                _ => Box::new(Passive),
-            };
+            return crate::spatial::controller_3d(
+                &self.spec.controller,
+                &s.model,
+                &self.spec.belief,
+            );
         }
         match &self.spec.controller {
             ControllerSpec::None => Box::new(Passive),
@@ -825,10 +814,8 @@ impl Compiled {
                 let b = belief(&self.model, &self.spec.belief, p.model_error);
                 Box::new(etcoop_sim::controllers::et_ac::EtAc::new(p, b))
             }
-            // check_controller rejects the 3-D laws in planar scenarios.
-            ControllerSpec::Proposed3d(_) | ControllerSpec::Auab3d(_) | ControllerSpec::Ab3d(_) => {
-                Box::new(Passive)
-            }
+            // check_controller rejects the spatial laws in planar scenarios.
+            ControllerSpec::Spatial(_) => Box::new(Passive),
         }
     }
 
@@ -859,9 +846,7 @@ impl Compiled {
             }
             ControllerSpec::EtSmc(p) => p.model_error,
             ControllerSpec::EtAc(p) => p.model_error,
-            ControllerSpec::Proposed3d(p) | ControllerSpec::Auab3d(p) | ControllerSpec::Ab3d(p) => {
-                p.model_error
-            }
+            ControllerSpec::Spatial(law) => law.model_error(),
             ControllerSpec::GravityCompensation { model_error } => *model_error,
             ControllerSpec::None => 0.0,
         };

@@ -9,12 +9,16 @@ use crate::compile::{
 use crate::error::ScenarioError;
 use crate::spec::{
     ArmSpec, BeliefSpec, ControllerSpec, Engine, Evaluation, PlantSpec, RapierWeld, ScenarioSpec,
+    SpatialControllerSpec,
 };
 use etcoop_model::spatial::presets::scorbot_er_vplus;
 use etcoop_model::spatial::se3::{rpy_to_rotation, Mat3, Pose, Vec3};
 use etcoop_model::spatial::{SpatialArm, SpatialGrasp, SpatialObject, SpatialSystem};
 use etcoop_model::{ModelError, ObjectModel, SystemModel};
-use etcoop_sim::controllers::spatial_backstepping::{SpatialBacksteppingParams, SpatialMode};
+use etcoop_sim::controllers::object_space::ForceLoopParams;
+use etcoop_sim::controllers::spatial_backstepping::{
+    SpatialAdaptationParams, SpatialBacksteppingParams, SpatialMode,
+};
 use etcoop_sim::disturbance::Disturbance;
 use etcoop_sim::plant::DivergenceLimits;
 use etcoop_sim::rapier_plant::{RapierError, RapierOptions, Weld};
@@ -408,13 +412,11 @@ pub fn compile_spatial(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
                 ));
             }
         }
-        ControllerSpec::Proposed3d(p) | ControllerSpec::Auab3d(p) | ControllerSpec::Ab3d(p) => {
-            check_3d(p, &model)?
-        }
+        ControllerSpec::Spatial(law) => check_law(law, &model)?,
         _ => {
             return Err(field(
                 "controller.kind",
-                "drives planar arms only; a spatial scenario supports `none`, `gravity-compensation`, `proposed-3d`, `auab-3d` and `ab-3d`",
+                "holds planar parameters; a spatial scenario reads its law with the spatial ones (load it from a scenario file)",
             ))
         }
     }
@@ -533,16 +535,10 @@ fn check_3d(p: &SpatialBacksteppingParams, model: &SpatialSystem) -> Result<(), 
     }
     positive("controller.c3", p.c3)?;
     positive("controller.delta", p.delta)?;
+    check_adaptation(&p.adaptation)?;
     for (n, v) in [
         ("kappa", p.kappa),
         ("damping_max", p.damping_max),
-        ("adaptation.links", p.adaptation.links),
-        ("adaptation.payload", p.adaptation.payload),
-        ("adaptation.payload_inertia", p.adaptation.payload_inertia),
-        ("adaptation.payload_max[0]", p.adaptation.payload_max[0]),
-        ("adaptation.payload_max[1]", p.adaptation.payload_max[1]),
-        ("force.kfp", p.force.kfp),
-        ("force.kfi", p.force.kfi),
         ("servo_kp[0]", p.servo_kp[0]),
         ("servo_kp[1]", p.servo_kp[1]),
         ("servo_kd[0]", p.servo_kd[0]),
@@ -550,59 +546,144 @@ fn check_3d(p: &SpatialBacksteppingParams, model: &SpatialSystem) -> Result<(), 
     ] {
         non_negative(&format!("controller.{n}"), v)?;
     }
-    if !(p.adaptation.bound.is_finite() && (0.0..=1.0).contains(&p.adaptation.bound)) {
+    check_common(p.roll_reference, p.model_error, &p.force, model)
+}
+
+/// Validate a spatial scenario's law (field paths under `controller.`).
+fn check_law(law: &SpatialControllerSpec, model: &SpatialSystem) -> Result<(), ScenarioError> {
+    match law {
+        SpatialControllerSpec::Ab(p)
+        | SpatialControllerSpec::Auab(p)
+        | SpatialControllerSpec::Proposed(p) => check_3d(p, model),
+        SpatialControllerSpec::EtSmc(p) => {
+            let nmax = model.arms.iter().map(|a| a.dof()).max().unwrap_or(0);
+            for (n, v) in [("c", &p.c), ("k", &p.k)] {
+                if v.len() != 1 && model.arms.iter().any(|a| a.dof() != v.len()) {
+                    return Err(field(
+                        format!("controller.{n}"),
+                        format!(
+                            "needs one value for all joints or one per joint of an arm ({nmax}), got {}",
+                            v.len()
+                        ),
+                    ));
+                }
+                for (i, x) in v.iter().enumerate() {
+                    positive(&format!("controller.{n}[{i}]"), *x)?;
+                }
+            }
+            non_negative("controller.beta", p.beta)?;
+            check_common(p.roll_reference, p.model_error, &p.force, model)
+        }
+        SpatialControllerSpec::EtAc(p) => {
+            for (n, v) in [("lambda", p.lambda), ("k", p.k)] {
+                for (i, x) in v.iter().enumerate() {
+                    positive(&format!("controller.{n}[{i}]"), *x)?;
+                }
+            }
+            check_adaptation(&p.adaptation)?;
+            check_common(p.roll_reference, p.model_error, &p.force, model)
+        }
+    }
+}
+
+/// The adaptation law's gains and box.
+fn check_adaptation(a: &SpatialAdaptationParams) -> Result<(), ScenarioError> {
+    for (n, v) in [
+        ("adaptation.links", a.links),
+        ("adaptation.payload", a.payload),
+        ("adaptation.payload_inertia", a.payload_inertia),
+        ("adaptation.payload_max[0]", a.payload_max[0]),
+        ("adaptation.payload_max[1]", a.payload_max[1]),
+    ] {
+        non_negative(&format!("controller.{n}"), v)?;
+    }
+    if !(a.bound.is_finite() && (0.0..=1.0).contains(&a.bound)) {
         return Err(field(
             "controller.adaptation.bound",
-            format!("must be in [0, 1], got {}", p.adaptation.bound),
-        ));
-    }
-    finite("controller.roll_reference", &[p.roll_reference])?;
-    if !p.model_error.is_finite() || p.model_error <= -1.0 {
-        return Err(field(
-            "controller.model_error",
-            format!("must be finite and > -1, got {}", p.model_error),
-        ));
-    }
-    let k6 = 6 * model.n_arms();
-    if !p.force.desired.is_empty() && p.force.desired.len() != k6 {
-        return Err(field(
-            "controller.force.desired",
-            format!(
-                "needs {k6} values (6 per arm) or none, got {}",
-                p.force.desired.len()
-            ),
-        ));
-    }
-    finite("controller.force.desired", &p.force.desired)?;
-    if model.arms.iter().any(|a| a.dof() < 3) {
-        return Err(field(
-            "arms",
-            "the 3-D laws need arms with at least 3 joints (the wrist-servo mode holds the first and the last)",
+            format!("must be in [0, 1], got {}", a.bound),
         ));
     }
     Ok(())
 }
 
-/// The 3-D law of a spatial scenario's controller section (`None` for the other kinds), with
-/// its model from `[belief]` (and the law's `model_error`).
+/// What every spatial law shares: the regulated roll, the belief error, the force loop, arms
+/// the task can drive.
+fn check_common(
+    roll_reference: f64,
+    model_error: f64,
+    force: &ForceLoopParams,
+    model: &SpatialSystem,
+) -> Result<(), ScenarioError> {
+    finite("controller.roll_reference", &[roll_reference])?;
+    if !model_error.is_finite() || model_error <= -1.0 {
+        return Err(field(
+            "controller.model_error",
+            format!("must be finite and > -1, got {model_error}"),
+        ));
+    }
+    non_negative("controller.force.kfp", force.kfp)?;
+    non_negative("controller.force.kfi", force.kfi)?;
+    let k6 = 6 * model.n_arms();
+    if !force.desired.is_empty() && force.desired.len() != k6 {
+        return Err(field(
+            "controller.force.desired",
+            format!(
+                "needs {k6} values (6 per arm) or none, got {}",
+                force.desired.len()
+            ),
+        ));
+    }
+    finite("controller.force.desired", &force.desired)?;
+    if model.arms.iter().any(|a| a.dof() < 3 || a.dof() > 8) {
+        return Err(field(
+            "arms",
+            "the task-space laws need arms with 3 to 8 joints (the wrist-servo mode holds the first and the last)",
+        ));
+    }
+    Ok(())
+}
+
+/// The controller of a spatial scenario's controller section, with its model from `[belief]`
+/// (and the law's `model_error`).
 pub fn controller_3d(
     c: &ControllerSpec,
     model: &SpatialSystem,
     b: &BeliefSpec,
-) -> Option<Box<dyn etcoop_sim::controllers::Controller>> {
+) -> Box<dyn etcoop_sim::controllers::Controller> {
     use etcoop_sim::controllers::adaptive_backstepping::Variant;
+    use etcoop_sim::controllers::et_ac::EtAc;
+    use etcoop_sim::controllers::et_smc::EtSmc;
+    use etcoop_sim::controllers::gravity_compensation::GravityCompensation;
+    use etcoop_sim::controllers::passive::Passive;
     use etcoop_sim::controllers::spatial_backstepping::SpatialBackstepping;
-    let (v, p) = match c {
-        ControllerSpec::Proposed3d(p) => (Variant::Proposed, p),
-        ControllerSpec::Auab3d(p) => (Variant::Auab, p),
-        ControllerSpec::Ab3d(p) => (Variant::Ab, p),
-        _ => return None,
+    let law = match c {
+        ControllerSpec::Spatial(law) => law,
+        ControllerSpec::GravityCompensation { model_error } => {
+            return Box::new(GravityCompensation::spatial(belief_spatial(
+                model,
+                b,
+                *model_error,
+            )))
+        }
+        // compile_spatial admits no other kind.
+        _ => return Box::new(Passive),
     };
-    Some(Box::new(SpatialBackstepping::new(
-        v,
-        p.clone(),
-        belief_spatial(model, b, p.model_error),
-    )))
+    let belief = belief_spatial(model, b, law.model_error());
+    match law {
+        SpatialControllerSpec::Ab(p) => {
+            Box::new(SpatialBackstepping::new(Variant::Ab, p.clone(), belief))
+        }
+        SpatialControllerSpec::Auab(p) => {
+            Box::new(SpatialBackstepping::new(Variant::Auab, p.clone(), belief))
+        }
+        SpatialControllerSpec::Proposed(p) => Box::new(SpatialBackstepping::new(
+            Variant::Proposed,
+            p.clone(),
+            belief,
+        )),
+        SpatialControllerSpec::EtSmc(p) => Box::new(EtSmc::spatial(p.clone(), belief)),
+        SpatialControllerSpec::EtAc(p) => Box::new(EtAc::spatial(p.clone(), belief)),
+    }
 }
 
 /// The local servos of a spatial scenario's plant: joints 1 and 5 of each arm (the first and the
@@ -610,11 +691,11 @@ pub fn controller_3d(
 pub fn servos(c: &ControllerSpec, model: &SpatialSystem) -> Vec<Option<JointServo>> {
     let nj = model.n_joints();
     let p = match c {
-        ControllerSpec::Proposed3d(p) | ControllerSpec::Auab3d(p) | ControllerSpec::Ab3d(p)
-            if p.mode == SpatialMode::WristServo =>
-        {
-            p
-        }
+        ControllerSpec::Spatial(
+            SpatialControllerSpec::Ab(p)
+            | SpatialControllerSpec::Auab(p)
+            | SpatialControllerSpec::Proposed(p),
+        ) if p.mode == SpatialMode::WristServo => p,
         _ => return vec![None; nj],
     };
     let mut out = Vec::with_capacity(nj);

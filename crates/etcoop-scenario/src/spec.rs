@@ -539,15 +539,78 @@ pub enum ControllerSpec {
     EtSmc(etcoop_sim::controllers::et_smc::EtSmcParams),
     /// ET-AC (Xing et al.): object-space Slotine–Li adaptive control.
     EtAc(etcoop_sim::controllers::et_ac::EtAcParams),
-    /// The proposed law on the 3-D chain (spatial scenarios; theory §12).
-    #[serde(rename = "proposed-3d")]
-    Proposed3d(etcoop_sim::controllers::spatial_backstepping::SpatialBacksteppingParams),
-    /// AUAB on the 3-D chain (spatial scenarios).
-    #[serde(rename = "auab-3d")]
-    Auab3d(etcoop_sim::controllers::spatial_backstepping::SpatialBacksteppingParams),
-    /// AB on the 3-D chain (spatial scenarios).
-    #[serde(rename = "ab-3d")]
-    Ab3d(etcoop_sim::controllers::spatial_backstepping::SpatialBacksteppingParams),
+    /// A law of a spatial scenario: the same kinds with the spatial parameters ([`from_value`]
+    /// reads a spatial scenario's `[controller]` of kind `ab`, `auab`, `proposed`, `et-smc` or
+    /// `et-ac` into it; `none` and `gravity-compensation` are the variants above on both
+    /// systems).
+    #[serde(skip)]
+    Spatial(SpatialControllerSpec),
+}
+
+/// The laws of a spatial scenario's controller section (kinds as [`ControllerSpec`]'s).
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum SpatialControllerSpec {
+    /// Traditional adaptive backstepping on the 3-D chain (theory §12).
+    Ab(Spatial3d),
+    /// State-augmented adaptive backstepping on the 3-D chain.
+    Auab(Spatial3d),
+    /// The proposed law on the 3-D chain.
+    Proposed(Spatial3d),
+    /// ET-SMC on the spatial arms.
+    EtSmc(etcoop_sim::controllers::et_smc::SpatialEtSmcParams),
+    /// ET-AC on the spatial task.
+    EtAc(etcoop_sim::controllers::et_ac::SpatialEtAcParams),
+}
+
+impl SpatialControllerSpec {
+    /// The law's own belief error `model_error`.
+    pub fn model_error(&self) -> f64 {
+        match self {
+            SpatialControllerSpec::Ab(p)
+            | SpatialControllerSpec::Auab(p)
+            | SpatialControllerSpec::Proposed(p) => p.model_error,
+            SpatialControllerSpec::EtSmc(p) => p.model_error,
+            SpatialControllerSpec::EtAc(p) => p.model_error,
+        }
+    }
+
+    /// The force loop's parameters.
+    pub fn force(&self) -> &etcoop_sim::controllers::object_space::ForceLoopParams {
+        match self {
+            SpatialControllerSpec::Ab(p)
+            | SpatialControllerSpec::Auab(p)
+            | SpatialControllerSpec::Proposed(p) => &p.force,
+            SpatialControllerSpec::EtSmc(p) => &p.force,
+            SpatialControllerSpec::EtAc(p) => &p.force,
+        }
+    }
+}
+
+/// The controller kinds that were spelled with a `-3d` suffix, and the kind that replaces each.
+pub const RENAMED_CONTROLLER_KINDS: &[(&str, &str)] = &[
+    ("proposed-3d", "proposed"),
+    ("auab-3d", "auab"),
+    ("ab-3d", "ab"),
+];
+
+/// Whether the scenario tree has a spatial arm (`urdf` or a spatial preset).
+fn tree_is_spatial(v: &toml::Value) -> bool {
+    v.get("arms")
+        .and_then(|a| a.as_array())
+        .is_some_and(|arms| {
+            arms.iter().any(|a| {
+                a.get("urdf").is_some()
+                    || a.get("preset")
+                        .and_then(|p| p.as_str())
+                        .is_some_and(|p| crate::spatial::SPATIAL_PRESETS.contains(&p))
+            })
+        })
+}
+
+/// The controller section's kind, if it is a string.
+fn controller_kind(v: &toml::Value) -> Option<&str> {
+    v.get("controller")?.get("kind")?.as_str()
 }
 
 /// Expand presets in the value tree (so `--set` can address preset links), then deserialise with
@@ -556,8 +619,25 @@ pub fn from_value(mut v: toml::Value) -> Result<ScenarioSpec, (String, String)> 
     expand_presets(&mut v)?;
     crate::spatial::removed_fields(&v)?;
     crate::spatial::no_planar_links(&v)?;
+    if let Some(k) = controller_kind(&v) {
+        if let Some((_, new)) = RENAMED_CONTROLLER_KINDS.iter().find(|(old, _)| *old == k) {
+            return Err((
+                "controller.kind".into(),
+                format!(
+                    "`{k}` is now `{new}`: the laws have one kind on planar and spatial \
+                     scenarios, with the same parameter names (docs/scenarios.md)"
+                ),
+            ));
+        }
+    }
     decode::numbers(&v, "")?;
+    let spatial = tree_is_spatial(&v);
     for (key, kinds) in TAGGED {
+        let kinds = if spatial && *key == "controller" {
+            SPATIAL_CONTROLLER_KINDS
+        } else {
+            kinds
+        };
         if let Some(t) = v.get(key) {
             decode::tagged(t, key, kinds)?;
         }
@@ -565,14 +645,28 @@ pub fn from_value(mut v: toml::Value) -> Result<ScenarioSpec, (String, String)> 
     if let Some(k) = v.get("kernels") {
         crate::kernels::check_tagged(k)?;
     }
-    decode::at(v, "").map_err(|(p, m)| {
+    // A spatial scenario's law is read with its spatial parameters.
+    let spatial_law = match controller_kind(&v) {
+        Some("none" | "gravity-compensation") | None => None,
+        Some(_) if spatial => v.as_table_mut().and_then(|t| {
+            let mut none = toml::Table::new();
+            none.insert("kind".into(), "none".into());
+            t.insert("controller".into(), toml::Value::Table(none))
+        }),
+        Some(_) => None,
+    };
+    let mut spec: ScenarioSpec = decode::at(v, "").map_err(|(p, m)| {
         let p = if p.is_empty() {
             "(top level)".into()
         } else {
             p
         };
         (p, m)
-    })
+    })?;
+    if let Some(c) = spatial_law {
+        spec.controller = ControllerSpec::Spatial(decode::at(c, "controller")?);
+    }
+    Ok(spec)
 }
 
 /// The tagged sections of a scenario and their kinds (phase 1 of [`from_value`]).
@@ -628,9 +722,27 @@ pub const CONTROLLER_KINDS: Kinds = &[
         "et-ac",
         params::<etcoop_sim::controllers::et_ac::EtAcParams>,
     ),
-    ("proposed-3d", params::<Spatial3d>),
-    ("auab-3d", params::<Spatial3d>),
-    ("ab-3d", params::<Spatial3d>),
+];
+
+/// `[controller]` kinds of a spatial scenario: the same names, the laws with their spatial
+/// parameters ([`SpatialControllerSpec`]).
+pub const SPATIAL_CONTROLLER_KINDS: Kinds = &[
+    ("none", decode::no_params),
+    (
+        "gravity-compensation",
+        params::<shadow::GravityCompensation>,
+    ),
+    ("ab", params::<Spatial3d>),
+    ("auab", params::<Spatial3d>),
+    ("proposed", params::<Spatial3d>),
+    (
+        "et-smc",
+        params::<etcoop_sim::controllers::et_smc::SpatialEtSmcParams>,
+    ),
+    (
+        "et-ac",
+        params::<etcoop_sim::controllers::et_ac::SpatialEtAcParams>,
+    ),
 ];
 
 type Spatial3d = etcoop_sim::controllers::spatial_backstepping::SpatialBacksteppingParams;

@@ -8,7 +8,7 @@
 use etcoop_model::spatial::presets::{paper_3d_ik_guess, paper_3d_system};
 use etcoop_model::spatial::se3::Pose;
 use etcoop_sim::controllers::passive::Passive;
-use etcoop_sim::controllers::spatial_gravity_compensation::SpatialGravityCompensation;
+use etcoop_sim::controllers::gravity_compensation::GravityCompensation;
 use etcoop_sim::controllers::{Controller, Measurement, SpatialMeasurement};
 use etcoop_sim::disturbance::Disturbance;
 use etcoop_sim::integrator::Rk4;
@@ -115,7 +115,7 @@ fn gravity_compensation_holds_the_object_still() {
             twist: nu,
         }),
     };
-    let mut gc = SpatialGravityCompensation::new(paper_3d_system());
+    let mut gc = GravityCompensation::spatial(paper_3d_system());
     let mut tau = vec![0.0; nj];
     gc.update(&m, None, &mut [], 0.01, &mut tau).unwrap();
     // Unlimited efforts: the paper's 5 kg exceeds the SCORBOT's stall torque (see docs/theory.md).

@@ -66,15 +66,7 @@ pub enum Weighting {
     Joint,
 }
 
-/// Initial parameter estimate.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum InitialEstimate {
-    /// The controller's belief of the physical parameters (disturbance estimates zero).
-    Belief,
-    /// Zero (the paper's Λ̂(0) = 0).
-    Zero,
-}
+pub use super::task_space::InitialEstimate;
 
 /// Parameters of the backstepping family (the shared gains of the fairness rule). The defaults
 /// are etcoop's preset for the paper's plant (docs/theory.md lists each change from the paper's
@@ -174,7 +166,7 @@ impl Backstepping {
             variant,
             force: ForceLoop::new(p.force.clone(), nj, os.n_wrench()),
             p,
-            sig: os.signals(),
+            sig: super::task_space::TaskSpace::signals(&os),
             reg,
             adapt,
             theta0,

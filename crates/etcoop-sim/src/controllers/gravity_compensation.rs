@@ -1,37 +1,50 @@
 //! Model-based gravity compensation: `τ = G_r(q) + Jᵀ(q) W†(x_o) G_o` (theory §4), computed from
-//! the controller's *belief* model (which may differ from the plant). With an exact belief it
-//! holds the object still with `F_i = W_i† G_o` (for the paper: `(0, 24.5 N, 0)` per arm).
-//! Inputs: q, x_o. No state. No allocation per update.
+//! the controller's *belief* model (which may differ from the plant), on any [`TaskSpace`]: the
+//! planar system ([`ObjectSpace`]) or a spatial one ([`SpatialTaskSpace`], which needs the 3-D
+//! object pose of the measurement, [`Measurement::spatial`]). With an exact belief it holds the
+//! object still with `F_i = W_i† G_o` (for the paper: `(0, 24.5 N, 0)` per arm; for the paper-3d
+//! system with its symmetric grasps: `(0, 0, m_o g/2, 0, 0, 0)` per arm).
+//! Inputs: q and the object pose. No state. No allocation per update.
+use super::object_space::ObjectSpace;
+use super::spatial_task_space::SpatialTaskSpace;
+use super::task_space::TaskSpace;
 use super::{Controller, Measurement, Reference};
 use crate::error::SimError;
-use etcoop_model::algorithms::forward_kinematics::forward_kinematics;
-use etcoop_model::algorithms::grasp_map::{grasp_pinv_apply, grasp_transpose};
-use etcoop_model::algorithms::gravity::gravity_torque;
-use etcoop_model::algorithms::jacobian::tool_jacobian;
-use etcoop_model::{SystemData, SystemModel};
+use etcoop_model::spatial::SpatialSystem;
+use etcoop_model::SystemModel;
 
 /// Gravity compensation with its belief model and scratch.
 #[derive(Clone, Debug)]
-pub struct GravityCompensation {
-    belief: SystemModel,
-    ws: SystemData,
+pub struct GravityCompensation<T: TaskSpace = ObjectSpace> {
+    ts: T,
     f: Vec<f64>,
 }
 
-impl GravityCompensation {
-    /// From the controller's belief of the system.
+impl GravityCompensation<ObjectSpace> {
+    /// From the controller's belief of a planar system.
     pub fn new(belief: SystemModel) -> Self {
-        let ws = belief.data();
-        let k = belief.n_arms();
-        GravityCompensation {
-            belief,
-            ws,
-            f: vec![0.0; 3 * k],
-        }
+        Self::on(ObjectSpace::new(belief, None))
     }
 }
 
-impl Controller for GravityCompensation {
+impl GravityCompensation<SpatialTaskSpace> {
+    /// From the controller's belief of a spatial system.
+    pub fn spatial(belief: SpatialSystem) -> Self {
+        let driven = vec![true; belief.n_joints()];
+        let chart = etcoop_model::spatial::algorithms::reduced_model::TaskChart::XzPitchRoll;
+        Self::on(SpatialTaskSpace::new(belief, chart, driven))
+    }
+}
+
+impl<T: TaskSpace> GravityCompensation<T> {
+    /// On a task space (its belief model).
+    pub fn on(ts: T) -> Self {
+        let f = vec![0.0; ts.n_wrench()];
+        GravityCompensation { ts, f }
+    }
+}
+
+impl<T: TaskSpace> Controller for GravityCompensation<T> {
     fn name(&self) -> String {
         "gravity-compensation".into()
     }
@@ -44,29 +57,9 @@ impl Controller for GravityCompensation {
         _dt: f64,
         tau: &mut [f64],
     ) -> Result<(), SimError> {
-        let k = self.belief.n_arms();
-        for i in 0..k {
-            self.ws.wt[i] = grasp_transpose(m.xo, &self.belief.grasps[i]);
-        }
-        let go = self.belief.object.gravity_wrench(self.belief.gravity);
-        grasp_pinv_apply(&self.ws.wt, go, &mut self.f);
-        let mut off = 0;
-        for i in 0..k {
-            let arm = &self.belief.arms[i];
-            let n = arm.dof();
-            let d = &mut self.ws.arms[i];
-            forward_kinematics(arm, d, &m.q[off..off + n]);
-            tool_jacobian(arm, d);
-            gravity_torque(arm, d, self.belief.gravity);
-            for j in 0..n {
-                let mut s = d.gravity[j];
-                for r in 0..3 {
-                    s += d.jac[(r, j)] * self.f[3 * i + r];
-                }
-                tau[off + j] = s;
-            }
-            off += n;
-        }
+        self.ts.statics(m)?;
+        self.ts.gravity_share(&mut self.f);
+        self.ts.gravity_plus_jt(&self.f, tau);
         Ok(())
     }
 }

@@ -17,10 +17,11 @@ pub mod et_smc;
 pub mod gravity_compensation;
 pub mod object_space;
 pub mod passive;
+pub mod planar_task_space;
 pub mod regressor;
 pub mod spatial_backstepping;
-pub mod spatial_gravity_compensation;
 pub mod spatial_task_space;
+pub mod task_space;
 
 use crate::error::SimError;
 use nalgebra::DMatrix;

@@ -14,6 +14,7 @@
 //! ## Force loop (theory §6)
 //! `e_F = F_Id − F_I`, `ż_F = e_F`, `τ_f = Jᵀ(I − W†W)(F_Id + k_fp e_F + k_fi z_F)`; since
 //! `ηᵀτ_f = W(I − W†W)(·) = 0` it does not act on the object motion.
+use super::task_space::TaskSpace;
 use super::{Measurement, Reference, TriggerSignals};
 use etcoop_model::algorithms::arm_terms::arm_terms;
 use etcoop_model::algorithms::coriolis::coriolis_matrix;
@@ -47,7 +48,10 @@ pub struct ObjectSpace {
     pub proj: DMatrix<f64>,
     /// `(I − W†W)J⁻ᵀ` (3k × Σn).
     pub internal_map: DMatrix<f64>,
+    /// Belief scratch evaluated at the desired configuration q_d (ET-SMC).
+    pub(super) wsd: SystemData,
     buf: Vec<f64>,
+    pub(super) buf2: Vec<f64>,
     buf3k: Vec<f64>,
 }
 
@@ -65,7 +69,9 @@ impl ObjectSpace {
             etat_eta_inv: Matrix3::identity(),
             proj: DMatrix::zeros(3 * k, 3 * k),
             internal_map: DMatrix::zeros(3 * k, nj),
+            wsd: belief.data(),
             buf: vec![0.0; nj],
+            buf2: vec![0.0; nj],
             buf3k: vec![0.0; 3 * k],
             belief,
         }
@@ -79,15 +85,6 @@ impl ObjectSpace {
     /// Stacked wrench length `3k`.
     pub fn n_wrench(&self) -> usize {
         3 * self.belief.n_arms()
-    }
-
-    /// Trigger signals sized for this system (`η e3`, the internal map; the rest zero).
-    pub fn signals(&self) -> TriggerSignals {
-        TriggerSignals {
-            eta_e3: vec![0.0; self.n_joints()],
-            internal_map: DMatrix::zeros(self.n_wrench(), self.n_joints()),
-            ..Default::default()
-        }
     }
 
     /// The common prologue of the object-space laws: the reference (an error naming `law` if
@@ -287,7 +284,7 @@ pub struct ForceLoop {
 }
 
 impl ForceLoop {
-    /// For a system with `nj` joints and `k3 = 3k` wrench components.
+    /// For a system with `nj` joints and `k3` wrench components (`3k` planar, `6k` spatial).
     pub fn new(p: ForceLoopParams, nj: usize, k3: usize) -> Self {
         ForceLoop {
             p,
@@ -300,9 +297,9 @@ impl ForceLoop {
     /// Given the measured F, compute τ_f, add it to `tau` (Σn), advance z_F (the loop's slice of
     /// the controller state, 3k) by dt, and refresh the trigger signals' internal map and
     /// `‖e_F‖`.
-    pub fn apply(
+    pub fn apply<T: TaskSpace>(
         &mut self,
-        os: &ObjectSpace,
+        os: &T,
         f_meas: &[f64],
         z: &mut [f64],
         dt: f64,
@@ -320,8 +317,9 @@ impl ForceLoop {
             z[r] += dt * ef;
         }
         if self.p.enabled {
+            let proj = os.projector();
             for r in 0..k3 {
-                self.s3k2[r] = (0..k3).map(|c| os.proj[(r, c)] * self.s3k[c]).sum();
+                self.s3k2[r] = (0..k3).map(|c| proj[(r, c)] * self.s3k[c]).sum();
             }
             os.jt_mul(&self.s3k2, &mut self.tau_f);
         } else {
@@ -331,6 +329,6 @@ impl ForceLoop {
             *t += f;
         }
         sig.internal_force_error = ef2.sqrt();
-        sig.internal_map.copy_from(&os.internal_map);
+        sig.internal_map.copy_from(os.internal_map());
     }
 }

@@ -26,12 +26,12 @@
 //! parameters `V̇ ≤ −D − (ηe3)ᵀ(e_m + τ_d)`.
 use super::adaptive_backstepping::{InitialEstimate, Variant};
 use super::backstepping_steps::{backstepping_steps, StepGains};
-use super::object_space::ForceLoopParams;
-use super::spatial_task_space::{SpatialTaskSpace, OBJECT_PARAMS};
+use super::object_space::{ForceLoop, ForceLoopParams};
+use super::spatial_task_space::{SpatialEstimator, SpatialTaskSpace};
+use super::task_space::{Estimator, TaskSpace};
 use super::{Controller, Measurement, Reference, StatePart, TriggerSignals};
 use crate::error::SimError;
 use etcoop_model::spatial::algorithms::reduced_model::TaskChart;
-use etcoop_model::spatial::algorithms::regressor::BODY_PARAMS;
 use etcoop_model::spatial::SpatialSystem;
 use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
@@ -61,33 +61,7 @@ pub enum SpatialWeighting {
     Joint,
 }
 
-/// The projected gradient law of the 3-D regressor.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct SpatialAdaptationParams {
-    /// Γ of the arms' parameters (masses, inertias, armatures); 0 freezes them.
-    pub links: f64,
-    /// Γ of the object's mass; 0 freezes it.
-    pub payload: f64,
-    /// Γ of the object's inertia entries; 0 freezes them.
-    pub payload_inertia: f64,
-    /// Relative band b of the arms' parameters around the belief (`[(1 − b), (1 + b)]`).
-    pub bound: f64,
-    /// Upper bounds of the object's mass (kg) and inertia entries (kg·m²).
-    pub payload_max: [f64; 2],
-}
-
-impl Default for SpatialAdaptationParams {
-    fn default() -> Self {
-        SpatialAdaptationParams {
-            links: 0.0,
-            payload: 3.0,
-            payload_inertia: 0.0,
-            bound: 0.5,
-            payload_max: [20.0, 1.0],
-        }
-    }
-}
+pub use super::spatial_task_space::SpatialAdaptationParams;
 
 /// Parameters of the 3-D backstepping family (shared gains of the fairness rule).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -172,20 +146,13 @@ pub struct SpatialBackstepping {
     /// Gains.
     pub p: SpatialBacksteppingParams,
     ts: SpatialTaskSpace,
-    theta0: Vec<f64>,
-    lo: Vec<f64>,
-    hi: Vec<f64>,
-    gamma: Vec<f64>,
+    est: SpatialEstimator,
+    force: ForceLoop,
     sig: TriggerSignals,
     qd_r: Vec<f64>,
     qdd_r: Vec<f64>,
     tmp: Vec<f64>,
     tmp2: Vec<f64>,
-    fi: Vec<f64>,
-    u: Vec<f64>,
-    pu: Vec<f64>,
-    tau_f: Vec<f64>,
-    grad: Vec<f64>,
 }
 
 impl SpatialBackstepping {
@@ -200,66 +167,19 @@ impl SpatialBackstepping {
         let ts = SpatialTaskSpace::new(belief, chart, driven);
         let nj = ts.belief.n_joints();
         let k6 = 6 * ts.belief.n_arms();
-        let np = ts.n_params();
-        let belief_params = ts.belief_parameters();
-        let nlink = BODY_PARAMS * nj;
-        let a = &p.adaptation;
-        let mut lo = vec![0.0; np];
-        let mut hi = vec![0.0; np];
-        let mut gamma = vec![0.0; np];
-        for c in 0..np {
-            if c < nlink {
-                let (x, y) = (
-                    (1.0 - a.bound) * belief_params[c],
-                    (1.0 + a.bound) * belief_params[c],
-                );
-                lo[c] = x.min(y);
-                hi[c] = x.max(y);
-                gamma[c] = a.links;
-            } else {
-                let k = c - nlink;
-                let max = if k == 0 {
-                    a.payload_max[0]
-                } else {
-                    a.payload_max[1]
-                };
-                // Mass and principal moments are non-negative; products of inertia are signed.
-                lo[c] = if k <= 3 { 0.0 } else { -max };
-                hi[c] = max;
-                gamma[c] = if k == 0 { a.payload } else { a.payload_inertia };
-            }
-        }
-        let mut theta0 = match p.initial_estimate {
-            InitialEstimate::Belief => belief_params,
-            InitialEstimate::Zero => vec![0.0; np],
-        };
-        for c in 0..np {
-            theta0[c] = theta0[c].clamp(lo[c], hi[c]);
-        }
-        let sig = TriggerSignals {
-            eta_e3: vec![0.0; nj],
-            internal_map: nalgebra::DMatrix::zeros(k6, nj),
-            ..Default::default()
-        };
-        debug_assert_eq!(np, nlink + OBJECT_PARAMS);
+        let est = SpatialEstimator::new(&ts, &p.adaptation, p.initial_estimate);
+        let sig = TaskSpace::signals(&ts);
         SpatialBackstepping {
             variant,
+            force: ForceLoop::new(p.force.clone(), nj, k6),
             p,
             ts,
-            theta0,
-            lo,
-            hi,
-            gamma,
+            est,
             sig,
             qd_r: vec![0.0; nj],
             qdd_r: vec![0.0; nj],
             tmp: vec![0.0; nj],
             tmp2: vec![0.0; nj],
-            fi: vec![0.0; k6],
-            u: vec![0.0; k6],
-            pu: vec![0.0; k6],
-            tau_f: vec![0.0; nj],
-            grad: vec![0.0; np],
         }
     }
 
@@ -275,29 +195,24 @@ impl SpatialBackstepping {
 
 impl Controller for SpatialBackstepping {
     fn name(&self) -> String {
-        match self.variant {
-            Variant::Ab => "ab-3d",
-            Variant::Auab => "auab-3d",
-            Variant::Proposed => "proposed-3d",
-        }
-        .into()
+        self.variant.name().into()
     }
 
     fn state_len(&self) -> usize {
-        4 + self.n_wrench() + self.theta0.len()
+        4 + self.n_wrench() + self.est.theta0().len()
     }
 
     fn init_state(&mut self, x: &mut [f64]) {
         x.iter_mut().for_each(|v| *v = 0.0);
         let o = 4 + self.n_wrench();
-        x[o..].copy_from_slice(&self.theta0);
+        x[o..].copy_from_slice(self.est.theta0());
     }
 
     fn state_parts(&self) -> Vec<StatePart> {
         StatePart::layout(&[
             ("zeta", 4),
             ("z_f", self.n_wrench()),
-            ("lambda_hat", self.theta0.len()),
+            ("lambda_hat", self.est.theta0().len()),
         ])
     }
 
@@ -306,18 +221,11 @@ impl Controller for SpatialBackstepping {
     }
 
     fn estimate_names(&self) -> Vec<String> {
-        super::spatial_task_space::parameter_names(&self.ts.belief)
+        self.est.names(&self.ts)
     }
 
     fn estimate_truth(&self, plant: &crate::plant_kind::PlantKind) -> Option<Vec<f64>> {
-        use crate::plant_kind::PlantKind;
-        let model = match plant {
-            PlantKind::Spatial(p) => &p.model,
-            PlantKind::Rapier(p) => &p.exact.model,
-            PlantKind::Planar(_) => return None,
-        };
-        let truth = super::spatial_task_space::system_parameters(model);
-        (truth.len() == self.theta0.len()).then_some(truth)
+        self.est.truth(&self.ts, plant)
     }
 
     fn update(
@@ -364,21 +272,29 @@ impl Controller for SpatialBackstepping {
                 v[3] = 0.0;
             }
         }
-        let (nu_r, nudot_r) = self.ts.reference_motion(
+        TaskSpace::reference_motion(
+            &mut self.ts,
+            m,
             s.alpha2.as_slice(),
             s.alpha2_dot.as_slice(),
             &mut self.qd_r,
             &mut self.qdd_r,
         );
-        self.ts.regressor(&self.qd_r, &self.qdd_r, &nu_r, &nudot_r);
+        self.est.fill(
+            &mut self.ts,
+            m,
+            &self.qd_r,
+            &self.qdd_r,
+            s.alpha2_dot.as_slice(),
+        );
         let th_off = 4 + k6;
-        self.ts.phi_times(&x[th_off..], tau);
+        self.est.times(&self.ts, &x[th_off..], tau);
         let kappa = if self.variant == Variant::Proposed {
             p.kappa
         } else {
             0.0
         };
-        let k_damp = p.c3 + (kappa * self.ts.phi.norm_squared()).min(p.damping_max);
+        let k_damp = p.c3 + (kappa * self.est.norm_squared(&self.ts)).min(p.damping_max);
         // − (ηᵀ)⁺ e2 − k g(e3)
         self.ts.eta_t_pinv_mul(s.e2.as_slice(), &mut self.tmp);
         match p.weighting {
@@ -399,45 +315,19 @@ impl Controller for SpatialBackstepping {
         let me3 = self.ts.mbar_mul(s.e3.as_slice());
         self.sig.lyapunov = s.lyapunov12(self.variant, &gains)
             + 0.5 * (0..md).map(|i| s.e3[i] * me3[i]).sum::<f64>();
-        // Force loop on the internal wrenches: e_F = F_Id − P F, ż_F = e_F,
-        // τ_f = Jᵀ P (F_Id + k_fp e_F + k_fi z_F).
-        let f = &p.force;
-        let mut ef2 = 0.0;
-        for rr in 0..k6 {
-            self.fi[rr] = (0..k6).map(|c| self.ts.proj[(rr, c)] * m.wrench[c]).sum();
-        }
-        {
-            let z = &mut x[4..4 + k6];
-            for rr in 0..k6 {
-                let fid = f.desired.get(rr).copied().unwrap_or(0.0);
-                let ef = fid - self.fi[rr];
-                ef2 += ef * ef;
-                self.u[rr] = fid + f.kfp * ef + f.kfi * z[rr];
-                z[rr] += dt * ef;
-            }
-        }
-        if f.enabled {
-            for rr in 0..k6 {
-                self.pu[rr] = (0..k6).map(|c| self.ts.proj[(rr, c)] * self.u[c]).sum();
-            }
-            self.ts.jt_mul(&self.pu, &mut self.tau_f);
-            for j in 0..nj {
-                tau[j] += self.tau_f[j];
-            }
-        }
-        self.sig.internal_force_error = ef2.sqrt();
-        self.sig.internal_map.copy_from(&self.ts.internal_map);
+        // Force loop on the internal wrenches (state slice z_F).
+        self.force.apply(
+            &self.ts,
+            m.wrench,
+            &mut x[4..4 + k6],
+            dt,
+            tau,
+            &mut self.sig,
+        );
         // Adaptation Λ̂̇ = Proj(−Γ Φᵀ η e3).
-        if self.gamma.iter().any(|g| *g > 0.0) {
-            let phi = &self.ts.phi;
-            for (c, g) in self.grad.iter_mut().enumerate() {
-                *g = (0..nj).map(|j| phi[(j, c)] * self.sig.eta_e3[j]).sum();
-            }
-            let th = &mut x[th_off..];
-            for c in 0..th.len() {
-                th[c] = (th[c] - dt * self.gamma[c] * self.grad[c]).clamp(self.lo[c], self.hi[c]);
-            }
-        }
+        let nt = self.est.theta0().len();
+        let (theta, xs) = x[th_off..].split_at_mut(nt);
+        self.est.step(&self.ts, m, &self.sig.eta_e3, dt, theta, xs);
         // ζ̇ = E.
         if self.variant != Variant::Ab {
             for i in 0..md {
