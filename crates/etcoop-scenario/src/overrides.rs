@@ -38,11 +38,13 @@ pub fn apply_value(root: &mut Value, key: &str, value: Value) -> Result<Option<S
         ));
     }
     let kind_change = match parts.split_last() {
-        Some((&"kind", section)) => crate::spec::kinds_at(section).and_then(|(path, kinds)| {
-            let old = get(root, section)?.get("kind")?.as_str()?.to_string();
-            let new = value.as_str()?.to_string();
-            (old != new).then_some((section, path, kinds, old, new))
-        }),
+        Some((&"kind", section)) => {
+            crate::spec::kinds_in(root, section).and_then(|(path, kinds)| {
+                let old = get(root, section)?.get("kind")?.as_str()?.to_string();
+                let new = value.as_str()?.to_string();
+                (old != new).then_some((section, path, kinds, old, new))
+            })
+        }
         _ => None,
     };
     set_at(root, &parts, value)?;

@@ -631,13 +631,20 @@ pub fn from_value(mut v: toml::Value) -> Result<ScenarioSpec, (String, String)> 
         }
     }
     decode::numbers(&v, "")?;
-    let spatial = tree_is_spatial(&v);
+    // The controller section is read last: its parameters depend on whether the arms are
+    // spatial, known once the rest of the scenario has decoded (so an error elsewhere is
+    // reported at its own field, not as a controller one).
+    let controller = v.as_table_mut().and_then(|t| {
+        let c = t.remove("controller")?;
+        let mut none = toml::Table::new();
+        none.insert("kind".into(), "none".into());
+        t.insert("controller".into(), toml::Value::Table(none));
+        Some(c)
+    });
     for (key, kinds) in TAGGED {
-        let kinds = if spatial && *key == "controller" {
-            SPATIAL_CONTROLLER_KINDS
-        } else {
-            kinds
-        };
+        if *key == "controller" {
+            continue;
+        }
         if let Some(t) = v.get(key) {
             decode::tagged(t, key, kinds)?;
         }
@@ -645,16 +652,6 @@ pub fn from_value(mut v: toml::Value) -> Result<ScenarioSpec, (String, String)> 
     if let Some(k) = v.get("kernels") {
         crate::kernels::check_tagged(k)?;
     }
-    // A spatial scenario's law is read with its spatial parameters.
-    let spatial_law = match controller_kind(&v) {
-        Some("none" | "gravity-compensation") | None => None,
-        Some(_) if spatial => v.as_table_mut().and_then(|t| {
-            let mut none = toml::Table::new();
-            none.insert("kind".into(), "none".into());
-            t.insert("controller".into(), toml::Value::Table(none))
-        }),
-        Some(_) => None,
-    };
     let mut spec: ScenarioSpec = decode::at(v, "").map_err(|(p, m)| {
         let p = if p.is_empty() {
             "(top level)".into()
@@ -663,8 +660,23 @@ pub fn from_value(mut v: toml::Value) -> Result<ScenarioSpec, (String, String)> 
         };
         (p, m)
     })?;
-    if let Some(c) = spatial_law {
-        spec.controller = ControllerSpec::Spatial(decode::at(c, "controller")?);
+    if let Some(c) = controller {
+        let spatial = crate::spatial::is_spatial(&spec);
+        let kinds = if spatial {
+            SPATIAL_CONTROLLER_KINDS
+        } else {
+            CONTROLLER_KINDS
+        };
+        decode::tagged(&c, "controller", kinds)?;
+        let law = !matches!(
+            c.get("kind").and_then(|k| k.as_str()),
+            Some("none" | "gravity-compensation")
+        );
+        spec.controller = if spatial && law {
+            ControllerSpec::Spatial(decode::at(c, "controller")?)
+        } else {
+            decode::at(c, "controller")?
+        };
     }
     Ok(spec)
 }
@@ -677,6 +689,17 @@ pub const TAGGED: &[(&str, Kinds)] = &[
     ("reference", REFERENCE_KINDS),
     ("network", crate::network::KINDS),
 ];
+
+/// [`kinds_at`] for the scenario tree `root`: a spatial scenario's `[controller]` has the
+/// spatial parameters of its laws ([`SPATIAL_CONTROLLER_KINDS`]).
+pub fn kinds_in(root: &toml::Value, parts: &[&str]) -> Option<(String, Kinds)> {
+    match parts {
+        ["controller"] if tree_is_spatial(root) => {
+            Some(("controller".into(), SPATIAL_CONTROLLER_KINDS))
+        }
+        _ => kinds_at(parts),
+    }
+}
 
 /// The kinds of the tagged table at the override path `parts` (`["trigger"]`,
 /// `["network", "jitter"]`, `["kernels", "sensor", "load", "0", "exec"]`, …) and its path in

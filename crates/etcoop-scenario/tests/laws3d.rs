@@ -179,3 +179,26 @@ fn every_law_has_one_kind_on_both_systems() {
         }
     }
 }
+
+/// `--set controller.kind=…` on a spatial scenario keeps the fields the new law shares with the
+/// old one (checked against the spatial parameters): paper-3d's `roll_reference`, `adaptation`
+/// and `force` stay, the backstepping-only gains are dropped.
+#[test]
+fn a_kind_change_on_a_spatial_scenario_keeps_the_shared_fields() {
+    use etcoop_scenario::spec::{ControllerSpec, SpatialControllerSpec};
+    let c = etcoop_scenario::load(
+        "paper-3d",
+        &[
+            "controller.roll_reference=0.01".into(),
+            "controller.adaptation.payload=2.5".into(),
+            "controller.kind=et-ac".into(),
+        ],
+    )
+    .expect("loads");
+    let ControllerSpec::Spatial(SpatialControllerSpec::EtAc(p)) = &c.spec.controller else {
+        panic!("{:?}", c.spec.controller);
+    };
+    assert_eq!(p.roll_reference, 0.01);
+    assert_eq!(p.adaptation.payload, 2.5);
+    assert_eq!(p.force.kfi, 2.0);
+}

@@ -7,8 +7,8 @@
 //!   trace value finite, determinism (byte-identical trace), and the effort limits clip τ.
 use etcoop_model::spatial::presets::{paper_3d_ik_guess, paper_3d_system};
 use etcoop_model::spatial::se3::Pose;
-use etcoop_sim::controllers::passive::Passive;
 use etcoop_sim::controllers::gravity_compensation::GravityCompensation;
+use etcoop_sim::controllers::passive::Passive;
 use etcoop_sim::controllers::{Controller, Measurement, SpatialMeasurement};
 use etcoop_sim::disturbance::Disturbance;
 use etcoop_sim::integrator::Rk4;
