@@ -552,15 +552,78 @@ pub enum ControllerSpec {
     EtSmc(etcoop_sim::controllers::et_smc::EtSmcParams),
     /// ET-AC (Xing et al.): object-space Slotine–Li adaptive control.
     EtAc(etcoop_sim::controllers::et_ac::EtAcParams),
-    /// The proposed law on the 3-D chain (spatial scenarios; theory §12).
-    #[serde(rename = "proposed-3d")]
-    Proposed3d(etcoop_sim::controllers::spatial_backstepping::SpatialBacksteppingParams),
-    /// AUAB on the 3-D chain (spatial scenarios).
-    #[serde(rename = "auab-3d")]
-    Auab3d(etcoop_sim::controllers::spatial_backstepping::SpatialBacksteppingParams),
-    /// AB on the 3-D chain (spatial scenarios).
-    #[serde(rename = "ab-3d")]
-    Ab3d(etcoop_sim::controllers::spatial_backstepping::SpatialBacksteppingParams),
+    /// A law of a spatial scenario: the same kinds with the spatial parameters ([`from_value`]
+    /// reads a spatial scenario's `[controller]` of kind `ab`, `auab`, `proposed`, `et-smc` or
+    /// `et-ac` into it; `none` and `gravity-compensation` are the variants above on both
+    /// systems).
+    #[serde(skip)]
+    Spatial(SpatialControllerSpec),
+}
+
+/// The laws of a spatial scenario's controller section (kinds as [`ControllerSpec`]'s).
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum SpatialControllerSpec {
+    /// Traditional adaptive backstepping on the 3-D chain (theory §12).
+    Ab(Spatial3d),
+    /// State-augmented adaptive backstepping on the 3-D chain.
+    Auab(Spatial3d),
+    /// The proposed law on the 3-D chain.
+    Proposed(Spatial3d),
+    /// ET-SMC on the spatial arms.
+    EtSmc(etcoop_sim::controllers::et_smc::SpatialEtSmcParams),
+    /// ET-AC on the spatial task.
+    EtAc(etcoop_sim::controllers::et_ac::SpatialEtAcParams),
+}
+
+impl SpatialControllerSpec {
+    /// The law's own belief error `model_error`.
+    pub fn model_error(&self) -> f64 {
+        match self {
+            SpatialControllerSpec::Ab(p)
+            | SpatialControllerSpec::Auab(p)
+            | SpatialControllerSpec::Proposed(p) => p.model_error,
+            SpatialControllerSpec::EtSmc(p) => p.model_error,
+            SpatialControllerSpec::EtAc(p) => p.model_error,
+        }
+    }
+
+    /// The force loop's parameters.
+    pub fn force(&self) -> &etcoop_sim::controllers::object_space::ForceLoopParams {
+        match self {
+            SpatialControllerSpec::Ab(p)
+            | SpatialControllerSpec::Auab(p)
+            | SpatialControllerSpec::Proposed(p) => &p.force,
+            SpatialControllerSpec::EtSmc(p) => &p.force,
+            SpatialControllerSpec::EtAc(p) => &p.force,
+        }
+    }
+}
+
+/// The controller kinds that were spelled with a `-3d` suffix, and the kind that replaces each.
+pub const RENAMED_CONTROLLER_KINDS: &[(&str, &str)] = &[
+    ("proposed-3d", "proposed"),
+    ("auab-3d", "auab"),
+    ("ab-3d", "ab"),
+];
+
+/// Whether the scenario tree has a spatial arm (`urdf` or a spatial preset).
+fn tree_is_spatial(v: &toml::Value) -> bool {
+    v.get("arms")
+        .and_then(|a| a.as_array())
+        .is_some_and(|arms| {
+            arms.iter().any(|a| {
+                a.get("urdf").is_some()
+                    || a.get("preset")
+                        .and_then(|p| p.as_str())
+                        .is_some_and(|p| crate::spatial::SPATIAL_PRESETS.contains(&p))
+            })
+        })
+}
+
+/// The controller section's kind, if it is a string.
+fn controller_kind(v: &toml::Value) -> Option<&str> {
+    v.get("controller")?.get("kind")?.as_str()
 }
 
 /// Expand presets in the value tree (so `--set` can address preset links), then deserialise with
@@ -569,8 +632,32 @@ pub fn from_value(mut v: toml::Value) -> Result<ScenarioSpec, (String, String)> 
     expand_presets(&mut v)?;
     crate::spatial::removed_fields(&v)?;
     crate::spatial::no_planar_links(&v)?;
+    if let Some(k) = controller_kind(&v) {
+        if let Some((_, new)) = RENAMED_CONTROLLER_KINDS.iter().find(|(old, _)| *old == k) {
+            return Err((
+                "controller.kind".into(),
+                format!(
+                    "`{k}` is now `{new}`: the laws have one kind on planar and spatial \
+                     scenarios, with the same parameter names (docs/scenarios.md)"
+                ),
+            ));
+        }
+    }
     decode::numbers(&v, "")?;
+    // The controller section is read last: its parameters depend on whether the arms are
+    // spatial, known once the rest of the scenario has decoded (so an error elsewhere is
+    // reported at its own field, not as a controller one).
+    let controller = v.as_table_mut().and_then(|t| {
+        let c = t.remove("controller")?;
+        let mut none = toml::Table::new();
+        none.insert("kind".into(), "none".into());
+        t.insert("controller".into(), toml::Value::Table(none));
+        Some(c)
+    });
     for (key, kinds) in TAGGED {
+        if *key == "controller" {
+            continue;
+        }
         if let Some(t) = v.get(key) {
             decode::tagged(t, key, kinds)?;
         }
@@ -578,14 +665,33 @@ pub fn from_value(mut v: toml::Value) -> Result<ScenarioSpec, (String, String)> 
     if let Some(k) = v.get("kernels") {
         crate::kernels::check_tagged(k)?;
     }
-    decode::at(v, "").map_err(|(p, m)| {
+    let mut spec: ScenarioSpec = decode::at(v, "").map_err(|(p, m)| {
         let p = if p.is_empty() {
             "(top level)".into()
         } else {
             p
         };
         (p, m)
-    })
+    })?;
+    if let Some(c) = controller {
+        let spatial = crate::spatial::is_spatial(&spec);
+        let kinds = if spatial {
+            SPATIAL_CONTROLLER_KINDS
+        } else {
+            CONTROLLER_KINDS
+        };
+        decode::tagged(&c, "controller", kinds)?;
+        let law = !matches!(
+            c.get("kind").and_then(|k| k.as_str()),
+            Some("none" | "gravity-compensation")
+        );
+        spec.controller = if spatial && law {
+            ControllerSpec::Spatial(decode::at(c, "controller")?)
+        } else {
+            decode::at(c, "controller")?
+        };
+    }
+    Ok(spec)
 }
 
 /// The tagged sections of a scenario and their kinds (phase 1 of [`from_value`]).
@@ -596,6 +702,17 @@ pub const TAGGED: &[(&str, Kinds)] = &[
     ("reference", REFERENCE_KINDS),
     ("network", crate::network::KINDS),
 ];
+
+/// [`kinds_at`] for the scenario tree `root`: a spatial scenario's `[controller]` has the
+/// spatial parameters of its laws ([`SPATIAL_CONTROLLER_KINDS`]).
+pub fn kinds_in(root: &toml::Value, parts: &[&str]) -> Option<(String, Kinds)> {
+    match parts {
+        ["controller"] if tree_is_spatial(root) => {
+            Some(("controller".into(), SPATIAL_CONTROLLER_KINDS))
+        }
+        _ => kinds_at(parts),
+    }
+}
 
 /// The kinds of the tagged table at the override path `parts` (`["trigger"]`,
 /// `["network", "jitter"]`, `["kernels", "sensor", "load", "0", "exec"]`, …) and its path in
@@ -641,9 +758,27 @@ pub const CONTROLLER_KINDS: Kinds = &[
         "et-ac",
         params::<etcoop_sim::controllers::et_ac::EtAcParams>,
     ),
-    ("proposed-3d", params::<Spatial3d>),
-    ("auab-3d", params::<Spatial3d>),
-    ("ab-3d", params::<Spatial3d>),
+];
+
+/// `[controller]` kinds of a spatial scenario: the same names, the laws with their spatial
+/// parameters ([`SpatialControllerSpec`]).
+pub const SPATIAL_CONTROLLER_KINDS: Kinds = &[
+    ("none", decode::no_params),
+    (
+        "gravity-compensation",
+        params::<shadow::GravityCompensation>,
+    ),
+    ("ab", params::<Spatial3d>),
+    ("auab", params::<Spatial3d>),
+    ("proposed", params::<Spatial3d>),
+    (
+        "et-smc",
+        params::<etcoop_sim::controllers::et_smc::SpatialEtSmcParams>,
+    ),
+    (
+        "et-ac",
+        params::<etcoop_sim::controllers::et_ac::SpatialEtAcParams>,
+    ),
 ];
 
 type Spatial3d = etcoop_sim::controllers::spatial_backstepping::SpatialBacksteppingParams;
