@@ -51,10 +51,22 @@ pub enum StudyError {
 /// Result of a study operation.
 pub type Result<T> = std::result::Result<T, StudyError>;
 
+/// What every study's output holds besides its own numbers: its main runs and its claims.
+pub trait StudyOutput {
+    /// The main runs (the others are sweep runs).
+    fn main_runs(&self) -> &[RunResult];
+    /// The claims, checked.
+    fn claims(&self) -> &[claim::Claim];
+    /// A main run by name.
+    fn run(&self, name: &str) -> Option<&RunResult> {
+        self.main_runs().iter().find(|r| r.name == name)
+    }
+}
+
 /// A study: its runs as data, and what is made of their results.
 pub trait Study: Sync {
     /// Everything the study computes (written to `comparison.json`).
-    type Output: Serialize + Sync;
+    type Output: Serialize + Sync + StudyOutput;
     /// Its name (`paper`, `paper-3d`).
     fn name(&self) -> &'static str;
     /// Every run, in a fixed order (main runs and sweep runs).
@@ -64,10 +76,6 @@ pub trait Study: Sync {
     /// The runs whose files are written, each with its directory relative to the output
     /// directory (`runs/<name>`).
     fn written<'a>(&self, out: &'a Self::Output) -> Vec<(&'a RunResult, PathBuf)>;
-    /// The main runs (the others are sweep runs).
-    fn main_runs<'a>(&self, out: &'a Self::Output) -> Vec<&'a RunResult>;
-    /// The claims, checked.
-    fn claims<'a>(&self, out: &'a Self::Output) -> &'a [claim::Claim];
     /// The report (comparison.md).
     fn markdown(&self, out: &Self::Output) -> String;
     /// How many figure jobs [`Study::figures`] makes (progress).

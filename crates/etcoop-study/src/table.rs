@@ -44,6 +44,22 @@ pub fn run_table(runs: &[&RunResult], cols: &[Column]) -> String {
     markdown_table(&h, &rows)
 }
 
+/// A study report's first lines: `# title (`etcoop compare BASE --set …`)` and its intro
+/// paragraph.
+pub fn heading(title: &str, base: &str, sets: &[String], intro: &str) -> String {
+    let sets: String = sets.iter().map(|s| format!(" --set {s}")).collect();
+    format!("# {title} (`etcoop compare {base}{sets}`)\n\n{intro}\n\n")
+}
+
+/// The claims section of a study report: its heading, what the source column means, the
+/// table ([`claims_table`]).
+pub fn claims_section(claims: &[Claim]) -> String {
+    format!(
+        "\n## Claims\n\nSource `paper`: a claim of the paper; `target`: a target this software sets itself. Measured on the runs above; the bounds are fixed in docs/compare.md, nothing is tuned to make a claim hold.\n\n{}",
+        claims_table(claims)
+    )
+}
+
 /// The claims as a Markdown table: claim (with its id), source, measured, verdict.
 pub fn claims_table(claims: &[Claim]) -> String {
     let h: Vec<String> = ["claim", "source", "measured", "verdict"]

@@ -1,10 +1,12 @@
 //! The study driver on a small study of real runs: validation before anything runs, results in
 //! definition order whatever the schedule, claims from the runs, and byte-identical outputs for
 //! identical inputs.
-use etcoop_study::claim::{evaluate_all, Check, Claim, Cond, Quantity, DOES_NOT_HOLD, HOLDS};
+use etcoop_study::claim::{
+    evaluate_all, Check, Claim, Cond, Quantity, Source, DOES_NOT_HOLD, HOLDS, TRANSMISSIONS,
+};
 use etcoop_study::run::{Keep, RunDef, RunResult};
 use etcoop_study::table::{claims_table, run_table, status, Column};
-use etcoop_study::{run_study, validate, Study, StudyError};
+use etcoop_study::{run_study, validate, Study, StudyError, StudyOutput};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -19,13 +21,7 @@ struct Out {
     claims: Vec<Claim>,
 }
 
-const N: Quantity = Quantity {
-    name: "N",
-    unit: "",
-    scale: 1.0,
-    digits: 4,
-    get: |r| r.metrics.as_ref().map(|m| m.transmissions as f64),
-};
+const N: Quantity = TRANSMISSIONS;
 
 const COLS: [Column; 3] = [
     Column {
@@ -47,6 +43,15 @@ const COLS: [Column; 3] = [
     },
 ];
 
+impl StudyOutput for Out {
+    fn main_runs(&self) -> &[RunResult] {
+        &self.runs
+    }
+    fn claims(&self) -> &[Claim] {
+        &self.claims
+    }
+}
+
 impl Study for Small {
     type Output = Out;
     fn name(&self) -> &'static str {
@@ -58,38 +63,32 @@ impl Study for Small {
     fn assemble(&self, _: &str, _: &[String], runs: Vec<RunResult>) -> Out {
         let checks = [
             // TT sends at every sample: N = 100 for 1 s at 0.01 s.
-            Check::new(
+            Check::all(
                 "tt",
-                "test",
+                Source::Target,
                 "TT sends 100",
                 vec![Cond::at_least("tt", N, 100.0)],
             ),
             // The ET run sends fewer than TT: ratio TT / ET ≥ 1.
-            Check::new(
+            Check::all(
                 "fewer",
-                "test",
+                Source::Target,
                 "ET sends fewer",
                 vec![Cond::ratio_at_least("tt", "et", N, 1.0)],
             ),
             // And not fewer than one: a claim that must fail.
-            Check::new(
+            Check::all(
                 "none",
-                "test",
+                Source::Target,
                 "ET sends none",
                 vec![Cond::at_most("et", N, 0.0)],
             ),
         ];
-        let claims = evaluate_all(&checks, &runs);
+        let claims = evaluate_all(&checks, &(), &runs);
         Out { runs, claims }
     }
     fn written<'a>(&self, o: &'a Out) -> Vec<(&'a RunResult, PathBuf)> {
         o.runs.iter().map(|r| (r, PathBuf::from(&r.name))).collect()
-    }
-    fn main_runs<'a>(&self, o: &'a Out) -> Vec<&'a RunResult> {
-        o.runs.iter().collect()
-    }
-    fn claims<'a>(&self, o: &'a Out) -> &'a [Claim] {
-        &o.claims
     }
     fn markdown(&self, o: &Out) -> String {
         let runs: Vec<&RunResult> = o.runs.iter().collect();

@@ -4,9 +4,10 @@
 //! front end of a sweep shares: the [`Plan`] (the base scenario tree, the swept [`Axis`]es, the
 //! seeds), the order of the runs, one run ([`Plan::run`] → a [`Record`]), the parallel runner
 //! ([`Plan::run_range`], rayon), and the flattening of a summary into named numbers
-//! ([`flatten`]). `etcoop sweep` writes the records as `sweep.csv`/`sweep.json`; the Python
-//! package returns them as dicts, locally or from the workers of a Dask or Ray cluster, which
-//! each run a range of indices of the same plan.
+//! ([`flatten`]) and the contents of `sweep.csv`/`sweep.json` made from the records
+//! ([`files`]). `etcoop sweep` writes those files; the Python package returns the records as
+//! dicts, locally or from the workers of a Dask or Ray cluster, which each run a range of
+//! indices of the same plan.
 //!
 //! ## Order
 //! Run `i = g · seeds + (s − 1)` for grid point `g` (row-major over the axes, the last one
@@ -18,6 +19,8 @@
 //! `etcoop run` (same field-path errors) and run to the end. Its record keeps the summary
 //! without the wall-clock time.
 #![warn(missing_docs)]
+
+pub mod files;
 
 use etcoop_scenario::range::{RangeError, MAX_GRID_POINTS, MAX_RUNS, MAX_SEEDS, MAX_VALUES};
 use etcoop_scenario::{Compiled, ScenarioError};

@@ -1,6 +1,6 @@
 //! The subcommands' bodies.
 use crate::{note, out};
-use anyhow::Result;
+use anyhow::{Context, Result};
 use nalgebra::DMatrix;
 use std::path::Path;
 use std::process::ExitCode;
@@ -85,7 +85,14 @@ pub fn write_run(
         out::atomic(&out.join("trace.png"), |p| plot_trace(&res.trace, title, p))?;
         match &res.schedule {
             Some(log) => out::atomic(&out.join("schedule.png"), |p| {
-                crate::plots::plot_schedule(log, title, c.run.sample_time, c.run.duration, p)
+                etcoop_study::figure::run::plot_schedule(
+                    log,
+                    title,
+                    c.run.sample_time,
+                    c.run.duration,
+                    p,
+                )
+                .with_context(|| format!("drawing {}", p.display()))
             })?,
             None => out::remove_stale(out, &["schedule.png"])?,
         }
@@ -105,7 +112,8 @@ pub fn write_run(
 
 /// Draw the standard trace figure (object pose, joint angles, wrenches, internal wrenches).
 pub fn plot_trace(trace: &etcoop_sim::trace::Trace, title: &str, path: &Path) -> Result<()> {
-    crate::plots::plot_trace(trace, title, path)
+    etcoop_study::figure::run::plot_trace(trace, title, path)
+        .with_context(|| format!("drawing {}", path.display()))
 }
 
 fn mat_rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {

@@ -8,7 +8,6 @@ mod commands;
 mod compare;
 mod deploy;
 mod out;
-mod plots;
 
 mod sweep;
 

@@ -4,14 +4,13 @@
 //! drop sweep (unstable share with Wilson intervals), the delay sweep, the Pareto fronts and the
 //! estimates vs truth. One legend per figure; the proposed law is the first series of every
 //! panel and is drawn on top.
-use super::runs::RunResult;
 use super::Comparison;
 use crate::figure::{
-    applied, both, cols_of, err_panels, events, gaps, get, inter_event_figure, is_reference,
-    path_panel, run_line, run_step, sample_time, t_end, Cols, Job,
+    applied, both, cols_of, column_panel, err_panels, event_gaps, events, get, inter_event_figure,
+    path_panel, run_step, t_end, Bars, Cols, Job,
 };
-use etcoop_report::{bar_chart, event_raster, figure, Panel, Series, Style};
-use etcoop_sim::metrics::Metrics;
+use crate::StudyOutput;
+use etcoop_report::{event_raster, figure, Panel, Series, Style};
 use std::path::Path;
 
 /// The paper's error components: trace column, axis label.
@@ -97,15 +96,7 @@ fn case_jobs<'a>(window: f64, data: &'a Data, out: &'a Path, jobs: &mut Vec<Job<
                 ] {
                     let n = format!("FI{a}_{s}");
                     let first = ps.is_empty();
-                    ps.push(
-                        set.iter()
-                            .enumerate()
-                            .fold(
-                                Panel::new(format!("arm {a}: {y}"), "t [s]", y),
-                                |p, (i, cl)| p.with(run_line(cl, i, &cl.t, get(cl, &n))),
-                            )
-                            .legend(first),
-                    );
+                    ps.push(column_panel(set, format!("arm {a}: {y}"), y, &n).legend(first));
                 }
             }
             both(out, &format!("case{id}_internal_forces"), |f| {
@@ -152,12 +143,7 @@ fn case_jobs<'a>(window: f64, data: &'a Data, out: &'a Path, jobs: &mut Vec<Job<
             })
         }));
         jobs.push(Box::new(move || {
-            let rows: Vec<_> = set
-                .iter()
-                .enumerate()
-                .filter(|(_, cl)| !is_reference(cl))
-                .map(|(i, cl)| gaps(cl, i, sample_time(cl)))
-                .collect();
+            let rows = event_gaps(set);
             inter_event_figure(
                 out,
                 &format!("case{id}_inter_event"),
@@ -242,88 +228,35 @@ fn loss_jobs<'a>(window: f64, data: &'a Data, out: &'a Path, jobs: &mut Vec<Job<
 }
 
 fn bar_jobs<'a>(c: &'a Comparison, out: &'a Path, jobs: &mut Vec<Job<'a>>) {
-    let bars: Vec<&RunResult> = c.runs.iter().filter(|r| r.metrics.is_some()).collect();
-    let cats: Vec<String> = bars
-        .iter()
-        .map(|r| {
-            if r.ok() {
-                r.label.clone()
-            } else {
-                format!("{} (div.)", r.label)
-            }
-        })
-        .collect();
-    let m = |f: &dyn Fn(&Metrics) -> f64| -> Vec<f64> {
-        bars.iter()
-            .map(|r| r.metrics.as_ref().map(f).unwrap_or(0.0))
-            .collect()
-    };
+    let bars = Bars::new(&c.runs);
     let iav_e: Vec<(String, Vec<f64>)> = vec![
-        ("e_{p_x} [mm·s]".into(), m(&|m| m.iav_error[0] * 1e3)),
-        ("e_{p_z} [mm·s]".into(), m(&|m| m.iav_error[1] * 1e3)),
-        ("e_φ [mrad·s]".into(), m(&|m| m.iav_error[2] * 1e3)),
+        (
+            "e_{p_x} [mm·s]".into(),
+            bars.metric(|m| m.iav_error[0] * 1e3),
+        ),
+        (
+            "e_{p_z} [mm·s]".into(),
+            bars.metric(|m| m.iav_error[1] * 1e3),
+        ),
+        ("e_φ [mrad·s]".into(), bars.metric(|m| m.iav_error[2] * 1e3)),
     ];
-    let nj = bars
-        .iter()
-        .filter_map(|r| r.metrics.as_ref())
-        .map(|m| m.iav_torque.len())
-        .max()
-        .unwrap_or(0);
-    let iav_t: Vec<(String, Vec<f64>)> = (0..nj)
+    let iav_t: Vec<(String, Vec<f64>)> = (0..bars.max_len(|m| m.iav_torque.len()))
         .map(|j| {
             (
                 format!("τ_{{{},{}}}", j / 3 + 1, j % 3 + 1),
-                m(&|m| m.iav_torque.get(j).copied().unwrap_or(0.0)),
+                bars.metric(|m| m.iav_torque.get(j).copied().unwrap_or(0.0)),
             )
         })
         .collect();
-    let n = vec![("N".to_string(), m(&|m| m.transmissions as f64))];
-    let bw = vec![("kbit/s".to_string(), m(&|m| m.bits_per_second / 1e3))];
+    let n = vec![("N".to_string(), bars.metric(|m| m.transmissions as f64))];
     jobs.push(Box::new(move || {
-        both(out, "iav_errors", |f| {
-            bar_chart(
-                f,
-                "IAV of the tracking errors (log scale)",
-                "IAV [mm·s], [mrad·s]",
-                &cats,
-                &iav_e,
-                true,
-                (1700, 800),
-            )
-        })?;
-        both(out, "iav_torques", |f| {
-            bar_chart(
-                f,
-                "IAV of the joint torques",
-                "IAV [N m s]",
-                &cats,
-                &iav_t,
-                false,
-                (1700, 800),
-            )
-        })?;
-        both(out, "transmissions", |f| {
-            bar_chart(
-                f,
-                "Transmissions N (TT: 628)",
-                "N [transmissions]",
-                &cats,
-                &n,
-                false,
-                (1700, 800),
-            )
-        })?;
-        both(out, "bandwidth", |f| {
-            bar_chart(
-                f,
-                "Control-channel bandwidth",
-                "payload [kbit/s]",
-                &cats,
-                &bw,
-                false,
-                (1700, 800),
-            )
-        })
+        let iav = "IAV of the tracking errors (log scale)";
+        bars.chart(out, "iav_errors", iav, "IAV [mm·s], [mrad·s]", &iav_e, true)?;
+        let torques = "IAV of the joint torques";
+        bars.chart(out, "iav_torques", torques, "IAV [N m s]", &iav_t, false)?;
+        let title = "Transmissions N (TT: 628)";
+        bars.chart(out, "transmissions", title, "N [transmissions]", &n, false)?;
+        bars.bandwidth(out)
     }));
 }
 

@@ -9,8 +9,8 @@
 //!
 //! The pieces, one file each: [`runs`] (the main runs and the case table), [`sweeps`] (packet
 //! drop with 20 seeds and Wilson intervals, constant delay, the transmission–accuracy fronts),
-//! [`identify`] (what the default run identifies), [`claims`] (the paper's claims and issue 7's
-//! checks), [`report`] (comparison.md), [`figures`] (PNG and SVG).
+//! [`identify`] (what the default run identifies), [`claims`] (the paper's claims and the targets,
+//! one table of checks), [`report`] (comparison.md), [`figures`] (PNG and SVG).
 pub mod claims;
 pub mod figures;
 pub mod identify;
@@ -19,7 +19,7 @@ pub mod runs;
 pub mod sweeps;
 
 use crate::run::{Keep, RunDef, RunResult};
-use crate::Study;
+use crate::{Study, StudyOutput};
 use claims::Claim;
 use identify::Identifiability;
 use runs::{run_defs, CASES};
@@ -69,13 +69,6 @@ pub struct Comparison {
     /// The sweep runs (summaries written under runs/sweep/).
     #[serde(skip)]
     pub sweep_runs: Vec<RunResult>,
-}
-
-impl Comparison {
-    /// A main run by name.
-    pub fn run(&self, name: &str) -> Option<&RunResult> {
-        self.runs.iter().find(|r| r.name == name)
-    }
 }
 
 /// Every sweep job: drop, delay, Pareto.
@@ -177,14 +170,6 @@ impl Study for PaperStudy {
         main.chain(sweep).collect()
     }
 
-    fn main_runs<'a>(&self, c: &'a Comparison) -> Vec<&'a RunResult> {
-        c.runs.iter().collect()
-    }
-
-    fn claims<'a>(&self, c: &'a Comparison) -> &'a [Claim] {
-        &c.claims
-    }
-
     fn markdown(&self, c: &Comparison) -> String {
         report::markdown(c)
     }
@@ -197,5 +182,14 @@ impl Study for PaperStudy {
         let data = figures::Data::new(c);
         let jobs = figures::jobs(c, &data, dir);
         crate::figure::draw_all(&jobs, tick)
+    }
+}
+
+impl StudyOutput for Comparison {
+    fn main_runs(&self) -> &[RunResult] {
+        &self.runs
+    }
+    fn claims(&self) -> &[Claim] {
+        &self.claims
     }
 }

@@ -3,6 +3,8 @@
 use super::runs::iav_sum;
 use super::sweeps::{DELAYS, DROP_SEEDS};
 use super::Comparison;
+use crate::table::{claims_section, heading};
+use crate::StudyOutput;
 use etcoop_report::{fmt_num, markdown_table};
 
 fn opt(v: Option<f64>, scale: f64) -> String {
@@ -381,29 +383,15 @@ fn identifiability(c: &Comparison) -> String {
     md
 }
 
-fn claims_table(c: &Comparison) -> String {
-    format!(
-        "\n## The paper's claims and issue 7's checks\n\nMeasured on the runs above; the thresholds are fixed in docs/compare.md, nothing is tuned to make a claim hold.\n\n{}",
-        crate::table::claims_table(&c.claims)
-    )
-}
-
 /// The comparison report in Markdown.
 pub fn markdown(c: &Comparison) -> String {
-    let mut md = format!(
-        "# Controller comparison (`etcoop compare {}`{})\n\n",
-        c.base,
-        c.sets
-            .iter()
-            .map(|s| format!(" --set {s}"))
-            .collect::<String>()
-    );
-    md.push_str(&format!(
+    let intro = format!(
         "Metrics as in docs/outputs.md: IAV over the whole 6.28 s run (paper Eq. 38); max errors, IAV_Σ after 2 s and the internal-force RMS over t ≥ {} s; \
          N = transmissions (TT: N = 628); saving = 1 − N/628; IET = inter-event times; sign changes = torque-increment sign changes per joint per second \
-         (chattering). A diverged run's metrics cover the time before it diverged. Figures: `*.png` and `*.svg` next to this file; per-run trace.csv and summary.json under `runs/`.\n\n",
+         (chattering). A diverged run's metrics cover the time before it diverged. Figures: `*.png` and `*.svg` next to this file; per-run trace.csv and summary.json under `runs/`.",
         fmt_num(c.window_s, 2)
-    ));
+    );
+    let mut md = heading("Controller comparison", &c.base, &c.sets, &intro);
     for case in &c.cases {
         md.push_str(&format!("## {}\n\n", case.title));
         md.push_str(&case_table(c, &case.runs));
@@ -415,7 +403,7 @@ pub fn markdown(c: &Comparison) -> String {
     md.push_str(&delay_table(c));
     md.push_str(&fronts_table(c));
     md.push_str(&identifiability(c));
-    md.push_str(&claims_table(c));
+    md.push_str(&claims_section(&c.claims));
     if let Some(m) = c.run("proposed").and_then(|r| r.metrics.as_ref()) {
         md.push_str(&format!(
             "\nThe proposed default's IAV_Σ is {} mm·s + mrad·s.\n",

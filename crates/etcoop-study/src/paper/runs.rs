@@ -1,5 +1,5 @@
-//! The runs of the comparison: the main runs (with traces, the paper's cases and the checks of
-//! issue 7) and the case table.
+//! The runs of the comparison: the main runs (with traces, the paper's cases and the network and
+//! adaptation checks) and the case table.
 pub use crate::run::{iav_sum, iav_sum_after, RunResult};
 
 /// One run of the comparison: name (directory under `runs/`), label (tables, legends), the

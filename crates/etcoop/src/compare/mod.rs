@@ -11,7 +11,7 @@ use crate::{note, out};
 use anyhow::Result;
 use etcoop_study::paper::PaperStudy;
 use etcoop_study::paper3d::Paper3dStudy;
-use etcoop_study::Study;
+use etcoop_study::{Study, StudyOutput};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::Path;
 use std::time::Instant;
@@ -158,8 +158,8 @@ fn drive<S: Study>(
             &serde_json::json!({ "wall_time_s": wall, "runs_s": t_runs, "outputs_s": wall - t_runs }),
         )? + "\n",
     )?;
-    let main = study.main_runs(&c);
-    for r in &main {
+    let main = c.main_runs();
+    for r in main {
         if !r.ok() {
             note!(
                 "{}: {} {}",
@@ -169,7 +169,7 @@ fn drive<S: Study>(
             );
         }
     }
-    for k in study.claims(&c) {
+    for k in c.claims() {
         note!("claim {:<24} {}", k.id, k.verdict);
     }
     note!(

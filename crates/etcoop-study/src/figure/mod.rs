@@ -1,9 +1,16 @@
-//! Figure pieces shared by the studies: a run's trace columns prepared once ([`Cols`]), the
-//! triggering instants, the path and error panels, and figure jobs drawn in parallel, each
-//! written as PNG and SVG.
+//! The figures of etcoop's outputs, drawn with crate `etcoop-report`'s charts: [`run`] (a run's
+//! `trace.png` and `schedule.png`), [`sweep`] (`sweep.png` of `etcoop sweep`), the 3-D scene
+//! ([`crate::scene`]) and the studies' figures (`paper/figures.rs`, `paper3d/figures.rs`), which
+//! share the pieces here: a run's trace columns prepared once ([`Cols`]), the triggering
+//! instants, the path and error panels, the bar charts of a study's runs ([`Bars`]), and figure
+//! jobs drawn in parallel, each written as PNG and SVG.
+pub mod run;
+pub mod sweep;
+
 use crate::run::RunResult;
 use crate::Result;
-use etcoop_report::{figure_weighted, Panel, ReportError, Series, Style};
+use etcoop_report::{bar_chart, figure_weighted, Panel, ReportError, Series, Style};
+use etcoop_sim::metrics::Metrics;
 use rayon::prelude::*;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -99,6 +106,15 @@ pub fn path_panel<'a>(
     p
 }
 
+/// Column `c` of every run of `set` against time, in a panel titled `title` with value axis `y`.
+pub fn column_panel<'a>(set: &'a [Cols], title: String, y: &str, c: &str) -> Panel<'a> {
+    set.iter()
+        .enumerate()
+        .fold(Panel::new(title, "t [s]", y), |p, (i, cl)| {
+            p.with(run_line(cl, i, &cl.t, get(cl, c)))
+        })
+}
+
 /// Errors: one row per `(column, axis label)` of `comps`, the whole run on the left, t ≥ window
 /// on the right; one legend (the first panel's).
 pub fn err_panels<'a>(set: &'a [Cols], window: f64, comps: &[(&str, &str)]) -> Vec<Panel<'a>> {
@@ -111,12 +127,7 @@ pub fn err_panels<'a>(set: &'a [Cols], window: f64, comps: &[(&str, &str)]) -> V
             } else {
                 format!("{name} vs time")
             };
-            let mut p = set
-                .iter()
-                .enumerate()
-                .fold(Panel::new(title, "t [s]", *y), |p, (i, cl)| {
-                    p.with(run_line(cl, i, &cl.t, get(cl, c)))
-                });
+            let mut p = column_panel(set, title, y, c);
             if zoom {
                 p = p.x_range(window, t_end(set));
             }
@@ -223,6 +234,16 @@ pub fn gaps(cl: &Cols, colour: usize, dt: f64) -> Gaps {
     }
 }
 
+/// The gaps of the event-triggered runs of `set` (each coloured by its place in the set), for
+/// [`inter_event_figure`].
+pub fn event_gaps(set: &[Cols]) -> Vec<Gaps> {
+    set.iter()
+        .enumerate()
+        .filter(|(_, cl)| !is_reference(cl))
+        .map(|(i, cl)| gaps(cl, i, sample_time(cl)))
+        .collect()
+}
+
 /// The sample time of a trace (its first time step; 0 when it has fewer than two rows).
 pub fn sample_time(cl: &Cols) -> f64 {
     match cl.t.as_slice() {
@@ -276,6 +297,82 @@ pub fn inter_event_figure(dir: &Path, stem: &str, title: &str, rows: &[Gaps]) ->
     both(dir, stem, |f| {
         figure_weighted(f, title, &ps, rows.len(), &[3, 1], (1500, height))
     })
+}
+
+/// The bar charts of a study's runs: one category per run with metrics (a diverged run's label
+/// marked `(div.)`), one bar group per series.
+pub struct Bars<'a> {
+    runs: Vec<&'a RunResult>,
+    /// The categories, in run order.
+    pub cats: Vec<String>,
+}
+
+impl<'a> Bars<'a> {
+    /// The runs of `runs` that have metrics.
+    pub fn new(runs: &'a [RunResult]) -> Self {
+        let runs: Vec<&RunResult> = runs.iter().filter(|r| r.metrics.is_some()).collect();
+        let cats = runs
+            .iter()
+            .map(|r| {
+                if r.ok() {
+                    r.label.clone()
+                } else {
+                    format!("{} (div.)", r.label)
+                }
+            })
+            .collect();
+        Bars { runs, cats }
+    }
+
+    /// `f` of each run's metrics, in category order.
+    pub fn metric(&self, f: impl Fn(&Metrics) -> f64) -> Vec<f64> {
+        self.runs
+            .iter()
+            .map(|r| r.metrics.as_ref().map(&f).unwrap_or(0.0))
+            .collect()
+    }
+
+    /// The most entries of a per-joint metric over the runs.
+    pub fn max_len(&self, f: impl Fn(&Metrics) -> usize) -> usize {
+        self.runs
+            .iter()
+            .filter_map(|r| r.metrics.as_ref())
+            .map(f)
+            .max()
+            .unwrap_or(0)
+    }
+
+    /// A bar chart of `series` (name, one value per category), 1700 × 800 px, as
+    /// `<dir>/<stem>.{png,svg}`; `log` for a logarithmic value axis.
+    pub fn chart(
+        &self,
+        dir: &Path,
+        stem: &str,
+        title: &str,
+        value_label: &str,
+        series: &[(String, Vec<f64>)],
+        log: bool,
+    ) -> Result<()> {
+        both(dir, stem, |f| {
+            bar_chart(f, title, value_label, &self.cats, series, log, (1700, 800))
+        })
+    }
+
+    /// The control channel's payload rate, kbit/s (`bandwidth.{png,svg}`).
+    pub fn bandwidth(&self, dir: &Path) -> Result<()> {
+        let bw = vec![(
+            "kbit/s".to_string(),
+            self.metric(|m| m.bits_per_second / 1e3),
+        )];
+        self.chart(
+            dir,
+            "bandwidth",
+            "Control-channel bandwidth",
+            "payload [kbit/s]",
+            &bw,
+            false,
+        )
+    }
 }
 
 /// One figure to draw (into a directory fixed when the job was made).

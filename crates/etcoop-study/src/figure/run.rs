@@ -12,7 +12,7 @@
 //! row, 1500 × 1800 px: the object path in the x–y plane (top view) and the object's
 //! orientation (`quat_*`) and angular velocity (`w*`) vs t; its wrench panels show every
 //! component (`_x, _y, _z, _mx, _my, _mz`).
-use anyhow::{Context, Result};
+use crate::Result;
 use etcoop_report::{figure, Panel, Series, Style};
 use etcoop_sim::trace::Trace;
 use std::path::Path;
@@ -93,7 +93,7 @@ fn panel_of<'a>(
         })
 }
 
-/// Draw the standard trace figure of a run to `path` (PNG).
+/// Draw the standard trace figure of a run to `path` (PNG; its folder is created).
 pub fn plot_trace(trace: &Trace, title: &str, path: &Path) -> Result<()> {
     let col = |n: &str| trace.column(n).unwrap_or_default();
     let t = col("t");
@@ -201,11 +201,7 @@ pub fn plot_trace(trace: &Trace, title: &str, path: &Path) -> Result<()> {
         rows = 4;
         size = (SIZE.0, SIZE.1 * 4 / 3);
     }
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    }
-    figure(path, title, &panels, rows, 2, size)
-        .with_context(|| format!("drawing {}", path.display()))?;
+    figure(path, title, &panels, rows, 2, size)?;
     Ok(())
 }
 
@@ -265,6 +261,6 @@ pub fn plot_schedule(
         &rows,
         window,
         (1400, 120 + 70 * rows.len() as u32),
-    )
-    .with_context(|| format!("drawing {}", path.display()))
+    )?;
+    Ok(())
 }
