@@ -1,13 +1,16 @@
 //! Studies for `etcoop compare`: a [`Study`] is a list of runs ([`run::RunDef`], data), what is
-//! computed from their results (sweeps, claims as [`claim::Check`] data or code), its tables
-//! ([`table`]) and its figures ([`figure`]). The same driver ([`validate`], [`run_study`]) runs
+//! computed from their results (sweeps; its claims as one table of [`claim::Check`]s, evaluated
+//! by [`claim::evaluate_all`]), its tables ([`table`]) and its figures ([`figure`], where every
+//! figure of etcoop is made: the studies', a run's and a sweep's). The same driver ([`validate`], [`run_study`]) runs
 //! every study: all runs are loaded first (a bad base or `--set` is an input error before
 //! anything runs), then run in parallel (rayon) and collected in definition order, so a study's
 //! outputs are byte-identical for identical inputs.
 //!
 //! Two studies: [`paper::PaperStudy`] (`etcoop compare paper`, the paper's planar three-case
 //! comparison with its sweeps, docs/compare.md) and [`paper3d::Paper3dStudy`] (`etcoop compare
-//! paper-3d`, the 3-D validation on the exact plant and on rapier).
+//! paper-3d`, the 3-D validation on the exact plant and on rapier), each a module of the same
+//! files: `mod.rs` (its output and [`Study`] impl), `runs.rs`, `claims.rs`, `report.rs`,
+//! `figures.rs` (and, for the planar study, `sweeps.rs` and `identify.rs`).
 pub mod claim;
 pub mod figure;
 pub mod html;
