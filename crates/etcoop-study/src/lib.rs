@@ -1,13 +1,16 @@
 //! Studies for `etcoop compare`: a [`Study`] is a list of runs ([`run::RunDef`], data), what is
-//! computed from their results (sweeps, claims as [`claim::Check`] data or code), its tables
-//! ([`table`]) and its figures ([`figure`]). The same driver ([`validate`], [`run_study`]) runs
+//! computed from their results (sweeps; its claims as one table of [`claim::Check`]s, evaluated
+//! by [`claim::evaluate_all`]), its tables ([`table`]) and its figures ([`figure`], where every
+//! figure of etcoop is made: the studies', a run's and a sweep's). The same driver ([`validate`], [`run_study`]) runs
 //! every study: all runs are loaded first (a bad base or `--set` is an input error before
 //! anything runs), then run in parallel (rayon) and collected in definition order, so a study's
 //! outputs are byte-identical for identical inputs.
 //!
 //! Two studies: [`paper::PaperStudy`] (`etcoop compare paper`, the paper's planar three-case
 //! comparison with its sweeps, docs/compare.md) and [`paper3d::Paper3dStudy`] (`etcoop compare
-//! paper-3d`, the 3-D validation on the exact plant and on rapier).
+//! paper-3d`, the 3-D validation on the exact plant and on rapier), each a module of the same
+//! files: `mod.rs` (its output and [`Study`] impl), `runs.rs`, `claims.rs`, `report.rs`,
+//! `figures.rs` (and, for the planar study, `sweeps.rs` and `identify.rs`).
 pub mod claim;
 pub mod figure;
 pub mod html;
@@ -51,10 +54,22 @@ pub enum StudyError {
 /// Result of a study operation.
 pub type Result<T> = std::result::Result<T, StudyError>;
 
+/// What every study's output holds besides its own numbers: its main runs and its claims.
+pub trait StudyOutput {
+    /// The main runs (the others are sweep runs).
+    fn main_runs(&self) -> &[RunResult];
+    /// The claims, checked.
+    fn claims(&self) -> &[claim::Claim];
+    /// A main run by name.
+    fn run(&self, name: &str) -> Option<&RunResult> {
+        self.main_runs().iter().find(|r| r.name == name)
+    }
+}
+
 /// A study: its runs as data, and what is made of their results.
 pub trait Study: Sync {
     /// Everything the study computes (written to `comparison.json`).
-    type Output: Serialize + Sync;
+    type Output: Serialize + Sync + StudyOutput;
     /// Its name (`paper`, `paper-3d`).
     fn name(&self) -> &'static str;
     /// Every run, in a fixed order (main runs and sweep runs).
@@ -64,10 +79,6 @@ pub trait Study: Sync {
     /// The runs whose files are written, each with its directory relative to the output
     /// directory (`runs/<name>`).
     fn written<'a>(&self, out: &'a Self::Output) -> Vec<(&'a RunResult, PathBuf)>;
-    /// The main runs (the others are sweep runs).
-    fn main_runs<'a>(&self, out: &'a Self::Output) -> Vec<&'a RunResult>;
-    /// The claims, checked.
-    fn claims<'a>(&self, out: &'a Self::Output) -> &'a [claim::Claim];
     /// The report (comparison.md).
     fn markdown(&self, out: &Self::Output) -> String;
     /// How many figure jobs [`Study::figures`] makes (progress).
