@@ -12,7 +12,7 @@
 //!
 //! The simulator does not depend on any engine: an engine crate implements this trait and
 //! converts itself into a [`PlantKind`](crate::plant_kind::PlantKind) with
-//! [`PlantKind::engine`](crate::plant_kind::PlantKind::engine).
+//! [`PlantKind::from_engine`](crate::plant_kind::PlantKind::from_engine).
 use crate::error::SimError;
 use crate::integrator::Rk4;
 use crate::spatial_plant::SpatialPlant;
