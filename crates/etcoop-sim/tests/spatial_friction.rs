@@ -19,6 +19,7 @@
 //!   and 5, and a plant with it at τ = 0 gives the same q̈, ν̇_o and F (≤ 1e-12) as a plant
 //!   without it driven by τ = −τ_d(t); a run with it moves the object away from the
 //!   undisturbed run;
+//! - `[belief] friction` scales the spatial joints' `b` and `f_c` in the controllers' model;
 //! - bad values are errors naming the field.
 use etcoop_scenario::load;
 use etcoop_sim::disturbance::Disturbance;
@@ -226,4 +227,30 @@ fn bad_friction_and_disturbance_values_name_the_field() {
     .unwrap_err()
     .to_string();
     assert!(e.contains("disturbance.joints[2]"), "{e}");
+}
+
+#[test]
+fn the_belief_scales_the_spatial_joints_friction() {
+    let c = load(
+        "paper-3d-passive",
+        &sets(&[
+            VISCOUS[0],
+            VISCOUS[1],
+            COULOMB[0],
+            COULOMB[1],
+            "belief.friction=0.4",
+        ]),
+    )
+    .unwrap();
+    let s = c.spatial.as_ref().unwrap();
+    let belief = etcoop_scenario::spatial::belief_spatial(&s.model, &c.spec.belief, 0.0);
+    let truth = s.model.arms.iter().flat_map(|a| &a.bodies);
+    let believed = belief.arms.iter().flat_map(|a| &a.bodies);
+    for (t, b) in truth.zip(believed) {
+        assert_eq!(t.friction, 0.5);
+        assert_eq!(b.friction, 0.4 * t.friction);
+        assert_eq!(b.coulomb, 0.4 * t.coulomb);
+        assert_eq!(b.coulomb_velocity, t.coulomb_velocity);
+    }
+    assert_eq!(s.model.arms[1].bodies[3].coulomb, 1.0);
 }
