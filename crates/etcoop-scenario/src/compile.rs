@@ -368,7 +368,20 @@ pub(crate) fn check_interference(spec: &ScenarioSpec) -> Result<(), ScenarioErro
 /// Controllers that track the reference: it must be sampled well (Nyquist) and stay within
 /// every arm's reach and within `plant.max_object_excursion` of the start.
 pub(crate) fn check_reference(c: &Compiled) -> Result<(), ScenarioError> {
+    let tracks = !matches!(
+        c.spec.controller,
+        ControllerSpec::None | ControllerSpec::GravityCompensation { .. }
+    );
     let Some(r) = &c.spec.reference else {
+        if tracks {
+            return Err(field(
+                "reference",
+                format!(
+                    "controller `{}` tracks a reference: the scenario needs a [reference] section (docs/scenarios.md)",
+                    c.controller().name()
+                ),
+            ));
+        }
         return Ok(());
     };
     if let Trajectory::Lemniscate { rate, .. } = r {
@@ -383,10 +396,7 @@ pub(crate) fn check_reference(c: &Compiled) -> Result<(), ScenarioError> {
             ));
         }
     }
-    if matches!(
-        c.spec.controller,
-        ControllerSpec::None | ControllerSpec::GravityCompensation { .. }
-    ) {
+    if !tracks {
         return Ok(());
     }
     let n = (c.run.duration / c.run.sample_time).round() as usize;

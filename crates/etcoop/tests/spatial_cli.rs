@@ -182,7 +182,9 @@ fn passive_3d_run_and_field_errors() {
             "object.initial_position (arm",
         ),
         ("arms.1.effort_limits=[1, 2]", "arms[1].effort_limits"),
-        ("controller={ kind = \"proposed\" }", "controller.kind"),
+        ("controller={ kind = \"proposed-3d\" }", "controller.kind"),
+        // A tracking law on a scenario without a reference is refused at load.
+        ("controller={ kind = \"proposed\" }", "field `reference`"),
         ("arms.0.elbow=\"up\"", "arms[0].elbow"),
         ("object.inertia=0.1", "object.inertia"),
         ("plant.engine=\"mujoco\"", "plant.engine"),

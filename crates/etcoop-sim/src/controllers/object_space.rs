@@ -10,7 +10,7 @@
 //! - dimensions: Σn joints, `m = 3` object coordinates, `3k` stacked wrenches; the task-space
 //!   helpers take and return `m`-vectors (`Vector3` in the plane), the joint-space ones `Σn`
 //!   slices. The laws written once for every system reach it through
-//!   [`TaskSpace`](super::task_space::TaskSpace) (implemented in `planar_task_space.rs`).
+//!   [`TaskSpace`] (implemented in `planar_task_space.rs`).
 //!
 //! ## Force loop (theory §6; on any [`TaskSpace`], wrenches `3k` or `6k`)
 //! `e_F = F_Id − F_I`, `ż_F = e_F`, `τ_f = Jᵀ(I − W†W)(F_Id + k_fp e_F + k_fi z_F)`; since
