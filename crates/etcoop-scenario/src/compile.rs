@@ -1,8 +1,10 @@
 //! Spec → runnable scenario. All validation happens here, once (style.md §2).
+use crate::check::{above_minus_one, at_most, in_range, whole_multiple};
+pub use crate::check::{finite, gains, non_negative, positive, unit_open};
 use crate::error::ScenarioError;
 use crate::spec::BeliefSpec;
 use crate::spec::{ControllerSpec, Evaluation, ScenarioSpec, TriggerSpec};
-pub use crate::validate::{field, finite, gains, non_negative, positive, unit_open};
+pub use crate::validate::field;
 use crate::validate::{MAX_ARMS, MAX_INTERFERER_DECISIONS, MAX_PLANT_STEPS, MAX_SAMPLES};
 use etcoop_model::{ArmModel, Grasp, Link, ModelError, ObjectModel, SystemModel};
 use etcoop_sim::controllers::adaptation::AdaptationParams;
@@ -66,25 +68,20 @@ fn depends_on(arm: usize) -> String {
 
 /// Duration, sample time and plant step: whole samples, bounded work (limits table).
 fn check_timing(spec: &ScenarioSpec) -> Result<(), ScenarioError> {
-    if spec.sample_time > spec.duration {
-        return Err(field(
-            "sample_time",
-            format!(
-                "must not exceed duration ({} s), got {}",
-                spec.duration, spec.sample_time
-            ),
-        ));
-    }
-    if spec.plant_step() > spec.sample_time {
-        return Err(field(
-            "plant_step",
-            format!(
-                "must not exceed sample_time ({}), got {}",
-                spec.sample_time,
-                spec.plant_step()
-            ),
-        ));
-    }
+    at_most(
+        "sample_time",
+        spec.sample_time,
+        "duration",
+        spec.duration,
+        " s",
+    )?;
+    at_most(
+        "plant_step",
+        spec.plant_step(),
+        "sample_time",
+        spec.sample_time,
+        "",
+    )?;
     let samples = spec.duration / spec.sample_time;
     if samples > MAX_SAMPLES {
         return Err(field(
@@ -94,22 +91,14 @@ fn check_timing(spec: &ScenarioSpec) -> Result<(), ScenarioError> {
             ),
         ));
     }
-    if (samples - samples.round()).abs() > 1e-6 * samples.max(1.0) {
-        return Err(field(
-            "duration",
-            format!(
-                "must be a whole number of sample_time periods, got {} / {} = {samples}",
-                spec.duration, spec.sample_time
-            ),
-        ));
-    }
-    let tol = spec.plant.tolerance;
-    if !(1e-14..=1e-2).contains(&tol) {
-        return Err(field(
-            "plant.tolerance",
-            format!("must be in [1e-14, 1e-2] (the dopri5 error tolerance per step), got {tol}"),
-        ));
-    }
+    whole_multiple("duration", spec.duration, spec.sample_time, "sample_time")?;
+    in_range(
+        "plant.tolerance",
+        spec.plant.tolerance,
+        1e-14,
+        1e-2,
+        "the dopri5 error tolerance per step",
+    )?;
     let steps = spec.duration / spec.plant_step();
     if steps > MAX_PLANT_STEPS {
         return Err(field(
@@ -124,7 +113,7 @@ fn check_timing(spec: &ScenarioSpec) -> Result<(), ScenarioError> {
 
 /// Validate and compile a spec.
 pub fn compile(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
-    crate::validate::name("name", &spec.name)?;
+    crate::check::name("name", &spec.name)?;
     positive("duration", spec.duration)?;
     positive("sample_time", spec.sample_time)?;
     if let Some(h) = spec.plant_step {
@@ -156,13 +145,13 @@ pub fn compile(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
     }
     for (i, a) in spec.arms.iter().enumerate() {
         if !a.name.is_empty() {
-            crate::validate::name(&format!("arms[{i}].name"), &a.name)?;
+            crate::check::name(&format!("arms[{i}].name"), &a.name)?;
         }
         for (j, l) in a.links.iter().enumerate() {
             // A real link has extent: its inertia about the centre of mass is positive (with 0
             // and the centre of mass on the joint axis the joint would have no inertia at all).
             if let Some(v) = l.inertia {
-                positive(&format!("arms[{i}].links[{j}].inertia"), v)?;
+                positive(format!("arms[{i}].links[{j}].inertia"), v)?;
             }
         }
     }
@@ -238,21 +227,7 @@ pub fn compile(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
     check_disturbance(&spec.disturbance, &dofs)?;
     // Start configuration: reachable and non-singular.
     model.grasp_configuration(x0).map_err(model_error)?;
-    let p = &spec.plant;
-    let limits = DivergenceLimits {
-        max_constraint_error: p.max_constraint_error,
-        max_object_excursion: p.max_object_excursion,
-        max_joint_speed: p.max_joint_speed,
-        min_sigma: p.min_sigma,
-    };
-    for (n, v) in [
-        ("plant.max_constraint_error", limits.max_constraint_error),
-        ("plant.max_object_excursion", limits.max_object_excursion),
-        ("plant.max_joint_speed", limits.max_joint_speed),
-    ] {
-        positive(n, v)?;
-    }
-    non_negative("plant.min_sigma", limits.min_sigma)?;
+    let limits = plant_limits(&spec.plant)?;
     check_initial_speed(&model, &spec, &limits)?;
     check_controller(&spec.controller)?;
     check_belief(&spec.belief)?;
@@ -278,21 +253,7 @@ pub fn compile(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
         }
     }
     check_trigger(&spec.trigger)?;
-    let n = &spec.sensors.noise;
-    for (name, v) in [
-        ("q", n.q),
-        ("qd", n.qd),
-        ("pose", n.pose),
-        ("twist", n.twist),
-        ("wrench", n.wrench),
-    ] {
-        if !v.is_finite() || v < 0.0 {
-            return Err(field(
-                format!("sensors.noise.{name}"),
-                format!("must be a non-negative finite standard deviation, got {v}"),
-            ));
-        }
-    }
+    check_noise(&spec.sensors.noise)?;
     spec.network.validate().map_err(|(f, m)| field(f, m))?;
     check_interference(&spec)?;
     let kernels = crate::kernels::compile(&spec)?;
@@ -350,6 +311,39 @@ fn check_initial_speed(
 }
 
 /// Interference send decisions over the run are bounded (each one can queue a frame).
+/// The divergence limits of `[plant]`, checked.
+pub(crate) fn plant_limits(p: &crate::spec::PlantSpec) -> Result<DivergenceLimits, ScenarioError> {
+    positive("plant.max_constraint_error", p.max_constraint_error)?;
+    positive("plant.max_object_excursion", p.max_object_excursion)?;
+    positive("plant.max_joint_speed", p.max_joint_speed)?;
+    non_negative("plant.min_sigma", p.min_sigma)?;
+    Ok(DivergenceLimits {
+        max_constraint_error: p.max_constraint_error,
+        max_object_excursion: p.max_object_excursion,
+        max_joint_speed: p.max_joint_speed,
+        min_sigma: p.min_sigma,
+    })
+}
+
+/// `[sensors.noise]`: non-negative finite standard deviations.
+pub(crate) fn check_noise(n: &etcoop_sim::sensors::SensorNoise) -> Result<(), ScenarioError> {
+    for (name, v) in [
+        ("q", n.q),
+        ("qd", n.qd),
+        ("pose", n.pose),
+        ("twist", n.twist),
+        ("wrench", n.wrench),
+    ] {
+        if !v.is_finite() || v < 0.0 {
+            return Err(field(
+                format!("sensors.noise.{name}"),
+                format!("must be a non-negative finite standard deviation, got {v}"),
+            ));
+        }
+    }
+    Ok(())
+}
+
 pub(crate) fn check_interference(spec: &ScenarioSpec) -> Result<(), ScenarioError> {
     if let crate::network::NetworkSpec::Wlan(w) = &spec.network {
         let decisions: f64 = w.interferers.iter().map(|i| spec.duration / i.period).sum();
@@ -448,13 +442,7 @@ pub(crate) fn check_trigger_signals(c: &Compiled) -> Result<(), ScenarioError> {
 }
 
 fn check_model_error(v: f64) -> Result<(), ScenarioError> {
-    if !v.is_finite() || v <= -1.0 {
-        return Err(field(
-            "controller.model_error",
-            format!("must be finite and > -1, got {v}"),
-        ));
-    }
-    Ok(())
+    Ok(above_minus_one("controller.model_error", v)?)
 }
 
 fn check_force(
@@ -462,13 +450,7 @@ fn check_force(
 ) -> Result<(), ScenarioError> {
     gains("force.kfp", &[f.kfp], false)?;
     gains("force.kfi", &[f.kfi], false)?;
-    match f.desired.iter().position(|v| !v.is_finite()) {
-        Some(i) => Err(field(
-            format!("controller.force.desired[{i}]"),
-            format!("must be finite, got {}", f.desired[i]),
-        )),
-        None => Ok(()),
-    }
+    Ok(finite("controller.force.desired", &f.desired)?)
 }
 
 /// Largest number of harmonics of the disturbance regressor.
@@ -490,7 +472,7 @@ fn check_adaptation(a: &AdaptationParams) -> Result<(), ScenarioError> {
     // (‖Q‖ ≤ sup‖φ‖²/λ_m); `prediction = 0` is how the prediction term is switched off.
     gains("adaptation.memory", &[a.memory], true)?;
     gains("adaptation.payload_max", &a.payload_max, false)?;
-    gains("adaptation.friction_max", &a.friction_max, false)
+    Ok(gains("adaptation.friction_max", &a.friction_max, false)?)
 }
 
 fn check_terms(t: &RegressorTerms) -> Result<(), ScenarioError> {
@@ -576,7 +558,7 @@ fn check_backstepping(p: &BacksteppingParams) -> Result<(), ScenarioError> {
     gains("delta", &[p.delta], true)?;
     check_force(&p.force)?;
     if let Some(sr) = &p.sr_inverse {
-        crate::validate::sr_inverse("controller.sr_inverse", sr)?;
+        crate::check::sr_inverse("controller.sr_inverse", sr)?;
     }
     if p.regressor == RegressorKind::Cooperative
         && p.initial_estimate == InitialEstimate::Zero
@@ -608,32 +590,14 @@ fn check_ac(p: &etcoop_sim::controllers::et_ac::EtAcParams) -> Result<(), Scenar
     check_terms(&p.regressor_terms)?;
     check_force(&p.force)?;
     if let Some(sr) = &p.sr_inverse {
-        crate::validate::sr_inverse("controller.sr_inverse", sr)?;
+        crate::check::sr_inverse("controller.sr_inverse", sr)?;
     }
     check_model_error(p.model_error)
 }
 
-pub(crate) fn check_trigger(t: &TriggerSpec) -> Result<(), ScenarioError> {
-    let nonneg = |n: &str, v: f64| {
-        if v.is_finite() && v >= 0.0 {
-            Ok(())
-        } else {
-            Err(field(
-                format!("trigger.{n}"),
-                format!("must be non-negative and finite, got {v}"),
-            ))
-        }
-    };
-    let unit = |n: &str, v: f64| {
-        if v > 0.0 && v < 1.0 {
-            Ok(())
-        } else {
-            Err(field(
-                format!("trigger.{n}"),
-                format!("must lie in (0, 1), got {v}"),
-            ))
-        }
-    };
+pub(crate) fn check_trigger(t: &TriggerSpec) -> Result<(), crate::decode::FieldError> {
+    let nonneg = |n: &str, v: f64| non_negative(format!("trigger.{n}"), v);
+    let unit = |n: &str, v: f64| unit_open(format!("trigger.{n}"), v);
     match t {
         TriggerSpec::Tt => Ok(()),
         TriggerSpec::Lyapunov(p) => {
@@ -691,15 +655,7 @@ fn check_controller(c: &ControllerSpec) -> Result<(), ScenarioError> {
             "controller.kind",
             "holds spatial parameters; a planar scenario reads its law with the planar ones (load it from a scenario file)",
         )),
-        ControllerSpec::GravityCompensation { model_error } => {
-            if !model_error.is_finite() || *model_error <= -1.0 {
-                return Err(field(
-                    "controller.model_error",
-                    format!("must be finite and > -1, got {model_error}"),
-                ));
-            }
-            Ok(())
-        }
+        ControllerSpec::GravityCompensation { model_error } => check_model_error(*model_error),
     }
 }
 

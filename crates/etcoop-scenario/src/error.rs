@@ -38,3 +38,14 @@ pub enum ScenarioError {
         message: String,
     },
 }
+
+impl From<crate::decode::FieldError> for ScenarioError {
+    /// A section check's `(field path, message)`; the origin is filled in by `load`.
+    fn from((field, message): crate::decode::FieldError) -> Self {
+        ScenarioError::Field {
+            origin: String::new(),
+            field,
+            message,
+        }
+    }
+}

@@ -226,29 +226,11 @@ impl Default for ExecSpec {
     }
 }
 
+use crate::check::{non_negative, positive};
 use crate::decode::FieldError;
 
 fn err(path: String, msg: String) -> FieldError {
     (path, msg)
-}
-
-fn non_negative(path: String, v: f64) -> Result<(), FieldError> {
-    if v.is_finite() && v >= 0.0 {
-        Ok(())
-    } else {
-        Err(err(
-            path,
-            format!("must be non-negative and finite, got {v}"),
-        ))
-    }
-}
-
-fn positive(path: String, v: f64) -> Result<(), FieldError> {
-    if v.is_finite() && v > 0.0 {
-        Ok(())
-    } else {
-        Err(err(path, format!("must be positive and finite, got {v}")))
-    }
 }
 
 impl ExecSpec {
@@ -298,7 +280,7 @@ impl NodeSpec {
         })
     }
 
-    fn check(&self, id: NodeId, sample_time: f64, duration: f64) -> Result<(), FieldError> {
+    fn check(&self, id: NodeId, duration: f64) -> Result<(), FieldError> {
         let p = |n: &str| format!("kernels.{}.{n}", id.name());
         let act = self.activation(id);
         if id == NodeId::Sensor && act != ActivationKind::Periodic {
@@ -309,9 +291,11 @@ impl NodeSpec {
         }
         match act {
             ActivationKind::Periodic => {
-                let period = self.period.unwrap_or(sample_time);
-                positive(p("period"), period)?;
-                releases(p("period"), period, duration)?;
+                // The default period, `sample_time`, is checked with the run's timing.
+                if let Some(period) = self.period {
+                    positive(p("period"), period)?;
+                    releases(p("period"), period, duration)?;
+                }
                 non_negative(p("offset"), self.offset)?;
             }
             ActivationKind::Event => {
@@ -420,18 +404,16 @@ impl KernelsSpec {
         duration: f64,
         networked_sensors: bool,
     ) -> Result<(), FieldError> {
-        non_negative("kernels.wire_delay".into(), self.wire_delay)?;
+        non_negative("kernels.wire_delay", self.wire_delay)?;
         if networked_sensors && self.wire_delay != 0.0 {
             return Err(err(
                 "kernels.wire_delay".into(),
                 "the sensor frames go over [network] (sensors.link = \"network\"); wire_delay is the delay of the dedicated link used with sensors.link = \"ideal\"".into(),
             ));
         }
-        self.sensor.check(NodeId::Sensor, sample_time, duration)?;
-        self.controller
-            .check(NodeId::Controller, sample_time, duration)?;
-        self.actuator
-            .check(NodeId::Actuator, sample_time, duration)?;
+        self.sensor.check(NodeId::Sensor, duration)?;
+        self.controller.check(NodeId::Controller, duration)?;
+        self.actuator.check(NodeId::Actuator, duration)?;
         let total = self.sensor.releases(NodeId::Sensor, sample_time, duration)
             + self
                 .controller

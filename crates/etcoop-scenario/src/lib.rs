@@ -12,6 +12,7 @@
 #![warn(missing_docs)]
 
 pub mod builtins;
+pub mod check;
 pub mod compile;
 pub mod decode;
 pub mod error;

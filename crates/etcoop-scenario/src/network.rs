@@ -215,24 +215,9 @@ impl WlanSpec {
         for (i, s) in self.interferers.iter().enumerate() {
             let f = |n: &str| format!("network.interferers[{i}].{n}");
             check_pos(&format!("interferers[{i}].position"), s.position)?;
-            if !(0.0..=1.0).contains(&s.bw_share) {
-                return Err((
-                    f("bw_share"),
-                    format!("must be a probability in [0, 1], got {}", s.bw_share),
-                ));
-            }
-            if !(s.period.is_finite() && s.period > 0.0) {
-                return Err((
-                    f("period"),
-                    format!("must be positive and finite, got {}", s.period),
-                ));
-            }
-            if !(s.offset.is_finite() && s.offset >= 0.0) {
-                return Err((
-                    f("offset"),
-                    format!("must be non-negative and finite, got {}", s.offset),
-                ));
-            }
+            crate::check::probability(f("bw_share"), s.bw_share)?;
+            crate::check::positive(f("period"), s.period)?;
+            crate::check::non_negative(f("offset"), s.offset)?;
         }
         Ok(())
     }

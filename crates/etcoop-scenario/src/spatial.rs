@@ -2,9 +2,10 @@
 //! object, 6-D grasps (docs/scenarios.md, "Spatial scenarios"). A scenario is spatial when any
 //! arm is; then every arm must be, and the planar-only fields must be absent (and vice versa).
 //! Validation happens here, once, with the field paths of the file.
+use crate::check::{above_minus_one, finite, non_negative, positive};
 use crate::compile::{
-    check_belief, check_disturbance, check_interference, check_reference, check_trigger,
-    check_trigger_signals, field, finite, non_negative, positive, Compiled,
+    check_belief, check_disturbance, check_interference, check_noise, check_reference,
+    check_trigger, check_trigger_signals, field, plant_limits, Compiled,
 };
 use crate::error::ScenarioError;
 use crate::spec::{
@@ -20,7 +21,6 @@ use etcoop_sim::controllers::spatial_backstepping::{
     SpatialAdaptationParams, SpatialBacksteppingParams, SpatialMode,
 };
 use etcoop_sim::disturbance::Disturbance;
-use etcoop_sim::plant::DivergenceLimits;
 use etcoop_sim::spatial_plant::{JointServo, SpatialPlant, SpatialStart};
 use etcoop_sim::RunConfig;
 
@@ -289,26 +289,26 @@ fn build_arm(i: usize, a: &ArmSpec) -> Result<SpatialArm, ScenarioError> {
     };
     if let Some(e) = per_joint("effort_limits", &a.effort_limits)? {
         for (j, v) in e.iter().enumerate() {
-            positive(&format!("{pre}.effort_limits[{j}]"), *v)?;
+            positive(format!("{pre}.effort_limits[{j}]"), *v)?;
             arm.bodies[j].effort_limit = Some(*v);
         }
     }
     // Joint friction: the same three parameters as a planar link's, per joint.
     if let Some(e) = per_joint("friction", &a.friction)? {
         for (j, v) in e.iter().enumerate() {
-            non_negative(&format!("{pre}.friction[{j}]"), *v)?;
+            non_negative(format!("{pre}.friction[{j}]"), *v)?;
             arm.bodies[j].friction = *v;
         }
     }
     if let Some(e) = per_joint("coulomb", &a.coulomb)? {
         for (j, v) in e.iter().enumerate() {
-            non_negative(&format!("{pre}.coulomb[{j}]"), *v)?;
+            non_negative(format!("{pre}.coulomb[{j}]"), *v)?;
             arm.bodies[j].coulomb = *v;
         }
     }
     if let Some(e) = per_joint("coulomb_velocity", &a.coulomb_velocity)? {
         for (j, v) in e.iter().enumerate() {
-            positive(&format!("{pre}.coulomb_velocity[{j}]"), *v)?;
+            positive(format!("{pre}.coulomb_velocity[{j}]"), *v)?;
             arm.bodies[j].coulomb_velocity = *v;
         }
     }
@@ -328,7 +328,7 @@ pub fn compile_spatial(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
     for (i, a) in spec.arms.iter().enumerate() {
         let pre = format!("arms[{i}]");
         if !a.name.is_empty() {
-            crate::validate::name(&format!("{pre}.name"), &a.name)?;
+            crate::check::name(&format!("{pre}.name"), &a.name)?;
         }
         for (n, p) in [
             ("base", a.base.is_some()),
@@ -433,32 +433,14 @@ pub fn compile_spatial(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
     };
     let p = &spec.plant;
     let rapier = rapier_options(p)?;
-    let limits = DivergenceLimits {
-        max_constraint_error: p.max_constraint_error,
-        max_object_excursion: p.max_object_excursion,
-        max_joint_speed: p.max_joint_speed,
-        min_sigma: p.min_sigma,
-    };
-    for (n, v) in [
-        ("plant.max_constraint_error", limits.max_constraint_error),
-        ("plant.max_object_excursion", limits.max_object_excursion),
-        ("plant.max_joint_speed", limits.max_joint_speed),
-    ] {
-        positive(n, v)?;
-    }
-    non_negative("plant.min_sigma", limits.min_sigma)?;
+    let limits = plant_limits(p)?;
     let dofs: Vec<usize> = model.arms.iter().map(|a| a.dof()).collect();
     check_disturbance(&spec.disturbance, &dofs)?;
     check_belief(&spec.belief)?;
     match &spec.controller {
         ControllerSpec::None => {}
         ControllerSpec::GravityCompensation { model_error } => {
-            if !model_error.is_finite() || *model_error <= -1.0 {
-                return Err(field(
-                    "controller.model_error",
-                    format!("must be finite and > -1, got {model_error}"),
-                ));
-            }
+            above_minus_one("controller.model_error", *model_error)?
         }
         ControllerSpec::Spatial(law) => check_law(law, &model)?,
         _ => {
@@ -469,21 +451,7 @@ pub fn compile_spatial(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
         }
     }
     check_trigger(&spec.trigger)?;
-    let n = &spec.sensors.noise;
-    for (name, v) in [
-        ("q", n.q),
-        ("qd", n.qd),
-        ("pose", n.pose),
-        ("twist", n.twist),
-        ("wrench", n.wrench),
-    ] {
-        if !v.is_finite() || v < 0.0 {
-            return Err(field(
-                format!("sensors.noise.{name}"),
-                format!("must be a non-negative finite standard deviation, got {v}"),
-            ));
-        }
-    }
+    check_noise(&spec.sensors.noise)?;
     spec.network.validate().map_err(|(f, m)| field(f, m))?;
     check_interference(&spec)?;
     // Start: reachable within the joint limits, non-singular, an admissible twist, and not
@@ -578,7 +546,7 @@ pub fn compile_spatial(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
 fn check_3d(p: &SpatialBacksteppingParams, model: &SpatialSystem) -> Result<(), ScenarioError> {
     for (n, v) in [("c1", p.c1), ("c2", p.c2)] {
         for (i, x) in v.iter().enumerate() {
-            positive(&format!("controller.{n}[{i}]"), *x)?;
+            positive(format!("controller.{n}[{i}]"), *x)?;
         }
     }
     positive("controller.c3", p.c3)?;
@@ -592,7 +560,7 @@ fn check_3d(p: &SpatialBacksteppingParams, model: &SpatialSystem) -> Result<(), 
         ("servo_kd[0]", p.servo_kd[0]),
         ("servo_kd[1]", p.servo_kd[1]),
     ] {
-        non_negative(&format!("controller.{n}"), v)?;
+        non_negative(format!("controller.{n}"), v)?;
     }
     check_common(p.roll_reference, p.model_error, &p.force, model)
 }
@@ -616,7 +584,7 @@ fn check_law(law: &SpatialControllerSpec, model: &SpatialSystem) -> Result<(), S
                     ));
                 }
                 for (i, x) in v.iter().enumerate() {
-                    positive(&format!("controller.{n}[{i}]"), *x)?;
+                    positive(format!("controller.{n}[{i}]"), *x)?;
                 }
             }
             non_negative("controller.beta", p.beta)?;
@@ -625,7 +593,7 @@ fn check_law(law: &SpatialControllerSpec, model: &SpatialSystem) -> Result<(), S
         SpatialControllerSpec::EtAc(p) => {
             for (n, v) in [("lambda", p.lambda), ("k", p.k)] {
                 for (i, x) in v.iter().enumerate() {
-                    positive(&format!("controller.{n}[{i}]"), *x)?;
+                    positive(format!("controller.{n}[{i}]"), *x)?;
                 }
             }
             check_adaptation(&p.adaptation)?;
@@ -643,7 +611,7 @@ fn check_adaptation(a: &SpatialAdaptationParams) -> Result<(), ScenarioError> {
         ("adaptation.payload_max[0]", a.payload_max[0]),
         ("adaptation.payload_max[1]", a.payload_max[1]),
     ] {
-        non_negative(&format!("controller.{n}"), v)?;
+        non_negative(format!("controller.{n}"), v)?;
     }
     if !(a.bound.is_finite() && (0.0..=1.0).contains(&a.bound)) {
         return Err(field(
@@ -663,12 +631,7 @@ fn check_common(
     model: &SpatialSystem,
 ) -> Result<(), ScenarioError> {
     finite("controller.roll_reference", &[roll_reference])?;
-    if !model_error.is_finite() || model_error <= -1.0 {
-        return Err(field(
-            "controller.model_error",
-            format!("must be finite and > -1, got {model_error}"),
-        ));
-    }
+    above_minus_one("controller.model_error", model_error)?;
     non_negative("controller.force.kfp", force.kfp)?;
     non_negative("controller.force.kfi", force.kfi)?;
     let k6 = 6 * model.n_arms();
