@@ -442,28 +442,3 @@ impl KernelsSpec {
         }
     }
 }
-
-/// The run's kernel configuration from a scenario (`None` without `[kernels]`), validated:
-/// continuous evaluation is refused, and every field is checked ([`KernelsSpec::validate`]).
-pub(crate) fn compile(
-    spec: &crate::spec::ScenarioSpec,
-) -> Result<Option<KernelConfig>, crate::ScenarioError> {
-    let field = |(field, message): FieldError| crate::ScenarioError::Field {
-        origin: String::new(),
-        field,
-        message,
-    };
-    let Some(k) = &spec.kernels else {
-        return Ok(None);
-    };
-    if spec.trigger_evaluation == crate::spec::Evaluation::Continuous {
-        return Err(field((
-            "trigger_evaluation".into(),
-            "must be \"periodic\" with [kernels]: the controller runs when its task runs".into(),
-        )));
-    }
-    let networked = spec.sensors.link == etcoop_sim::sensors::SensorLink::Network;
-    k.validate(spec.sample_time, spec.duration, networked)
-        .map_err(field)?;
-    Ok(Some(k.resolve(spec.sample_time)))
-}

@@ -14,6 +14,7 @@
 pub mod builtins;
 pub mod check;
 pub mod compile;
+pub mod compiled;
 pub mod decode;
 pub mod error;
 pub mod inspect;
@@ -21,6 +22,7 @@ pub mod kernels;
 pub mod network;
 pub mod overrides;
 pub mod range;
+pub mod sections;
 pub mod spatial;
 pub mod spec;
 pub mod strict;

@@ -170,7 +170,7 @@ pub const KINDS: Kinds = &[
 
 fn check_delay(v: toml::Value, path: &str) -> Result<(), FieldError> {
     if let Some(j) = v.get("jitter") {
-        decode::tagged(j, &decode::join(path, "jitter"), crate::spec::JITTER_KINDS)?;
+        decode::tagged(j, &decode::join(path, "jitter"), JITTER_KINDS)?;
     }
     decode::params::<DelayParams>(v, path)
 }
@@ -278,5 +278,29 @@ impl NetworkSpec {
             }
             NetworkSpec::Wlan(w) => Box::new(w.build(seed)?),
         })
+    }
+}
+
+/// `network.jitter` kinds ([`etcoop_net::Jitter`]).
+pub const JITTER_KINDS: Kinds = &[
+    ("none", decode::no_params),
+    ("uniform", decode::params::<jitter_shadow::Uniform>),
+    ("exponential", decode::params::<jitter_shadow::Exponential>),
+];
+
+/// Field-for-field images of the jitter variants, used only to check their fields with paths.
+#[allow(dead_code)]
+mod jitter_shadow {
+    use serde::Deserialize;
+
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct Uniform {
+        max: f64,
+    }
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct Exponential {
+        mean: f64,
     }
 }

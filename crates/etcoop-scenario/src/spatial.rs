@@ -3,15 +3,19 @@
 //! arm is; then every arm must be, and the planar-only fields must be absent (and vice versa).
 //! Validation happens here, once, with the field paths of the file.
 use crate::check::{above_minus_one, finite, non_negative, positive};
-use crate::compile::{
-    check_belief, check_disturbance, check_interference, check_noise, check_reference,
-    check_trigger, check_trigger_signals, field, plant_limits, Compiled,
-};
+use crate::compiled::Compiled;
+pub use crate::compiled::{RapierOptions, SpatialScenario};
 use crate::error::ScenarioError;
+use crate::sections::{
+    check_belief, check_disturbance, check_interference, check_noise, check_reference,
+    check_trigger, check_trigger_signals, plant_limits,
+};
+pub use crate::spec::{is_spatial, no_planar_links, removed_fields, SPATIAL_PRESETS};
 use crate::spec::{
     ArmSpec, BeliefSpec, ControllerSpec, Engine, Evaluation, PlantSpec, RapierSpec, ScenarioSpec,
     SpatialControllerSpec,
 };
+use crate::validate::field;
 use etcoop_model::spatial::presets::scorbot_er_vplus;
 use etcoop_model::spatial::se3::{rpy_to_rotation, Mat3, Pose, Vec3};
 use etcoop_model::spatial::{SpatialArm, SpatialGrasp, SpatialObject, SpatialSystem};
@@ -23,27 +27,6 @@ use etcoop_sim::controllers::spatial_backstepping::{
 use etcoop_sim::disturbance::Disturbance;
 use etcoop_sim::spatial_plant::{JointServo, SpatialPlant, SpatialStart};
 use etcoop_sim::RunConfig;
-
-/// The spatial part of a compiled scenario: the true system and the start.
-#[derive(Clone, Debug, PartialEq)]
-pub struct SpatialScenario {
-    /// The true spatial system.
-    pub model: SpatialSystem,
-    /// Initial object pose and twist, and the inverse-kinematics guesses.
-    pub start: SpatialStart,
-    /// The rapier engine's options when `plant.engine = "rapier"`.
-    pub rapier: Option<RapierOptions>,
-}
-
-/// The rapier engine's options in this build: `etcoop_rapier::RapierOptions` with the cargo
-/// feature `rapier`; without it a type with no value (no scenario can select the engine).
-#[cfg(feature = "rapier")]
-pub use etcoop_rapier::RapierOptions;
-/// The rapier engine's options in this build: `etcoop_rapier::RapierOptions` with the cargo
-/// feature `rapier`; without it a type with no value (no scenario can select the engine).
-#[cfg(not(feature = "rapier"))]
-#[derive(Clone, Debug, PartialEq)]
-pub enum RapierOptions {}
 
 /// The values of `plant.engine` this build runs (`rapier` only with the cargo feature `rapier`).
 pub const ENGINES: &[&str] = if cfg!(feature = "rapier") {
@@ -98,21 +81,6 @@ fn rapier_engine(_: &RapierSpec) -> Result<RapierOptions, ScenarioError> {
          `rapier` (the etcoop CLI and the Python package turn it on by default); use `exact`, \
          or build with `--features rapier`",
     ))
-}
-
-/// The preset names of spatial arms.
-pub const SPATIAL_PRESETS: &[&str] = &["scorbot-er-vplus"];
-
-fn arm_is_spatial(a: &ArmSpec) -> bool {
-    a.urdf.is_some()
-        || a.preset
-            .as_deref()
-            .is_some_and(|p| SPATIAL_PRESETS.contains(&p))
-}
-
-/// Whether the scenario is spatial (some arm is).
-pub fn is_spatial(spec: &ScenarioSpec) -> bool {
-    spec.arms.iter().any(arm_is_spatial)
 }
 
 fn absent(present: bool, path: String, kind: &str) -> Result<(), ScenarioError> {
@@ -510,7 +478,7 @@ pub fn compile_spatial(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
         trigger_reference: spec.trigger_reference,
         sensors: spec.sensors,
         seed: spec.seed,
-        kernels: crate::kernels::compile(&spec)?,
+        kernels: crate::sections::kernel_config(&spec)?,
     };
     let planar = SystemModel {
         arms: Vec::new(),
@@ -741,51 +709,18 @@ pub fn belief_spatial(model: &SpatialSystem, b: &BeliefSpec, model_error: f64) -
     for a in &mut m.arms {
         for l in &mut a.bodies {
             let fr = (&mut l.friction, &mut l.coulomb);
-            crate::compile::scale_link(b, s, &mut l.mass, &mut l.inertia, &mut l.rotor_inertia, fr);
+            crate::sections::scale_link(
+                b,
+                s,
+                &mut l.mass,
+                &mut l.inertia,
+                &mut l.rotor_inertia,
+                fr,
+            );
         }
     }
-    crate::compile::scale_object(b, s, &mut m.object.mass, &mut m.object.inertia);
+    crate::sections::scale_object(b, s, &mut m.object.mass, &mut m.object.inertia);
     m
-}
-
-/// Fields that were removed from spatial scenarios, with what replaces them:
-/// `controller.payload_belief` (the 3-D laws take their model from `[belief]`).
-pub fn removed_fields(v: &toml::Value) -> Result<(), (String, String)> {
-    if v.get("controller")
-        .and_then(|c| c.get("payload_belief"))
-        .is_some()
-    {
-        return Err((
-            "controller.payload_belief".into(),
-            "was removed: the 3-D laws take their model from `[belief]` like every controller; \
-             use belief.object_mass and belief.object_inertia (0 = payload unknown, 1 = known; \
-             docs/scenarios.md)"
-                .into(),
-        ));
-    }
-    Ok(())
-}
-
-/// A spatial arm (`urdf` or a spatial preset) takes its links from its model: a `links` key,
-/// even an empty list, is a planar-arm field. Checked on the tree, where an empty list and an
-/// absent key differ.
-pub fn no_planar_links(v: &toml::Value) -> Result<(), (String, String)> {
-    let Some(arms) = v.get("arms").and_then(|a| a.as_array()) else {
-        return Ok(());
-    };
-    for (i, a) in arms.iter().enumerate() {
-        let spatial = a.get("urdf").is_some()
-            || a.get("preset")
-                .and_then(|p| p.as_str())
-                .is_some_and(|p| SPATIAL_PRESETS.contains(&p));
-        if spatial && a.get("links").is_some() {
-            return Err((
-                format!("arms[{i}].links"),
-                "is a planar-arm field; remove it (a spatial arm's links come from its preset or URDF, see docs/scenarios.md)".into(),
-            ));
-        }
-    }
-    Ok(())
 }
 
 /// Make relative `arms[].urdf` paths relative to `dir` (the scenario file's directory).

@@ -1,6 +1,7 @@
 //! Scenario spec types: what a scenario file says, field for field (docs/scenarios.md).
 //! Every struct denies unknown fields. Defaults are those of the paper's study.
 use crate::decode::{self, params, Kinds};
+pub use crate::network::JITTER_KINDS;
 use etcoop_model::Elbow;
 use etcoop_sim::controllers::adaptive_backstepping::BacksteppingParams;
 use etcoop_sim::disturbance::Disturbance;
@@ -205,7 +206,7 @@ impl ScenarioSpec {
         );
         let time_triggered = matches!(self.trigger, TriggerSpec::Tt);
         let per_sample = self.trigger_evaluation == Evaluation::Periodic;
-        let h = if smooth_law && time_triggered && per_sample && !crate::spatial::is_spatial(self) {
+        let h = if smooth_law && time_triggered && per_sample && !is_spatial(self) {
             PLANT_STEP_SMOOTH
         } else {
             PLANT_STEP_REFERENCE
@@ -616,7 +617,7 @@ fn tree_is_spatial(v: &toml::Value) -> bool {
                 a.get("urdf").is_some()
                     || a.get("preset")
                         .and_then(|p| p.as_str())
-                        .is_some_and(|p| crate::spatial::SPATIAL_PRESETS.contains(&p))
+                        .is_some_and(|p| SPATIAL_PRESETS.contains(&p))
             })
         })
 }
@@ -630,8 +631,8 @@ fn controller_kind(v: &toml::Value) -> Option<&str> {
 /// field paths in errors (two phases, [`crate::decode`]). Returns `(path, message)` on failure.
 pub fn from_value(mut v: toml::Value) -> Result<ScenarioSpec, (String, String)> {
     expand_presets(&mut v)?;
-    crate::spatial::removed_fields(&v)?;
-    crate::spatial::no_planar_links(&v)?;
+    removed_fields(&v)?;
+    no_planar_links(&v)?;
     if let Some(k) = controller_kind(&v) {
         if let Some((_, new)) = RENAMED_CONTROLLER_KINDS.iter().find(|(old, _)| *old == k) {
             return Err((
@@ -674,7 +675,7 @@ pub fn from_value(mut v: toml::Value) -> Result<ScenarioSpec, (String, String)> 
         (p, m)
     })?;
     if let Some(c) = controller {
-        let spatial = crate::spatial::is_spatial(&spec);
+        let spatial = is_spatial(&spec);
         let kinds = if spatial {
             SPATIAL_CONTROLLER_KINDS
         } else {
@@ -896,24 +897,7 @@ mod shadow {
         #[serde(default)]
         phi: f64,
     }
-    #[derive(Deserialize)]
-    #[serde(deny_unknown_fields)]
-    pub struct Uniform {
-        max: f64,
-    }
-    #[derive(Deserialize)]
-    #[serde(deny_unknown_fields)]
-    pub struct Exponential {
-        mean: f64,
-    }
 }
-
-/// `network.jitter` kinds ([`etcoop_net::Jitter`]).
-pub const JITTER_KINDS: Kinds = &[
-    ("none", decode::no_params),
-    ("uniform", params::<shadow::Uniform>),
-    ("exponential", params::<shadow::Exponential>),
-];
 
 fn expand_presets(v: &mut toml::Value) -> Result<(), (String, String)> {
     let Some(arms) = v.get_mut("arms").and_then(|a| a.as_array_mut()) else {
@@ -960,6 +944,61 @@ fn expand_presets(v: &mut toml::Value) -> Result<(), (String, String)> {
                     ),
                 ))
             }
+        }
+    }
+    Ok(())
+}
+
+/// The preset names of spatial arms.
+pub const SPATIAL_PRESETS: &[&str] = &["scorbot-er-vplus"];
+
+fn arm_is_spatial(a: &ArmSpec) -> bool {
+    a.urdf.is_some()
+        || a.preset
+            .as_deref()
+            .is_some_and(|p| SPATIAL_PRESETS.contains(&p))
+}
+
+/// Whether the scenario is spatial (some arm is).
+pub fn is_spatial(spec: &ScenarioSpec) -> bool {
+    spec.arms.iter().any(arm_is_spatial)
+}
+
+/// Fields that were removed from spatial scenarios, with what replaces them:
+/// `controller.payload_belief` (the 3-D laws take their model from `[belief]`).
+pub fn removed_fields(v: &toml::Value) -> Result<(), (String, String)> {
+    if v.get("controller")
+        .and_then(|c| c.get("payload_belief"))
+        .is_some()
+    {
+        return Err((
+            "controller.payload_belief".into(),
+            "was removed: the 3-D laws take their model from `[belief]` like every controller; \
+             use belief.object_mass and belief.object_inertia (0 = payload unknown, 1 = known; \
+             docs/scenarios.md)"
+                .into(),
+        ));
+    }
+    Ok(())
+}
+
+/// A spatial arm (`urdf` or a spatial preset) takes its links from its model: a `links` key,
+/// even an empty list, is a planar-arm field. Checked on the tree, where an empty list and an
+/// absent key differ.
+pub fn no_planar_links(v: &toml::Value) -> Result<(), (String, String)> {
+    let Some(arms) = v.get("arms").and_then(|a| a.as_array()) else {
+        return Ok(());
+    };
+    for (i, a) in arms.iter().enumerate() {
+        let spatial = a.get("urdf").is_some()
+            || a.get("preset")
+                .and_then(|p| p.as_str())
+                .is_some_and(|p| SPATIAL_PRESETS.contains(&p));
+        if spatial && a.get("links").is_some() {
+            return Err((
+                format!("arms[{i}].links"),
+                "is a planar-arm field; remove it (a spatial arm's links come from its preset or URDF, see docs/scenarios.md)".into(),
+            ));
         }
     }
     Ok(())

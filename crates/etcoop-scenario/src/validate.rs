@@ -1,5 +1,5 @@
 //! The limits of the scenario format (docs/cli.md, "Limits") and the field error of a section
-//! check; the checks themselves are in [`crate::check`].
+//! check; the checks themselves are in `check.rs`.
 use crate::error::ScenarioError;
 
 /// Most controller samples of one run (`duration / sample_time`).
