@@ -171,27 +171,14 @@ fn default_gravity() -> f64 {
 fn default_sample() -> f64 {
     0.01
 }
-/// The reference plant step: RK4 at 1 ms.
-pub const PLANT_STEP_REFERENCE: f64 = 0.001;
-/// The default plant step of planar, time-triggered runs of a smooth law (or none).
-pub const PLANT_STEP_SMOOTH: f64 = 0.0025;
+/// The plant steps of the simulator's default step policy ([`etcoop_sim::RunConfig::default_plant_step`]).
+pub use etcoop_sim::config::{PLANT_STEP_REFERENCE, PLANT_STEP_SMOOTH};
 
 impl ScenarioSpec {
-    /// The plant step of the run: `plant_step` when the file gives it, else the default step
-    /// policy (measured deviations from the 1 ms RK4 reference in docs/theory.md §11,
-    /// "Integration"):
-    /// - [`PLANT_STEP_SMOOTH`] (2.5 ms) for a planar plant with no law, gravity compensation or
-    ///   a backstepping law (proposed, AB, AUAB), **time-triggered** (`trigger = "tt"`, the
-    ///   default) and evaluated once per sample: nothing in the loop depends discontinuously on
-    ///   the state, and the measured deviations are small (the passive run ≤ 3.7e-7 m in its
-    ///   first second, the TT built-ins' metrics ≤ 1.1e-4 relative);
-    /// - [`PLANT_STEP_REFERENCE`] (1 ms) otherwise: event-triggered runs (a µm-level
-    ///   integration error can flip one transmission near the loop's margin and move the
-    ///   metrics by percent: docs/benchmarks.md, "The default step policy"), the switching laws
-    ///   ET-SMC and ET-AC, `trigger_evaluation = "continuous"` (the step is the controller's
-    ///   rate there) and spatial plants (integrated at ≤ 1 ms);
-    ///
-    /// in both cases at most `sample_time`.
+    /// The plant step of the run: `plant_step` when the file gives it, else the simulator's
+    /// default step policy ([`etcoop_sim::RunConfig::default_plant_step`]) applied to this
+    /// scenario's law, trigger, evaluation and plant. The smooth laws are none, gravity
+    /// compensation and the backstepping laws (proposed, AB, AUAB); ET-SMC and ET-AC switch.
     pub fn plant_step(&self) -> f64 {
         if let Some(h) = self.plant_step {
             return h;
@@ -204,14 +191,13 @@ impl ScenarioSpec {
                 | ControllerSpec::Auab(_)
                 | ControllerSpec::Proposed(_)
         );
-        let time_triggered = matches!(self.trigger, TriggerSpec::Tt);
-        let per_sample = self.trigger_evaluation == Evaluation::Periodic;
-        let h = if smooth_law && time_triggered && per_sample && !is_spatial(self) {
-            PLANT_STEP_SMOOTH
-        } else {
-            PLANT_STEP_REFERENCE
+        let run = etcoop_sim::StepInputs {
+            smooth_law,
+            time_triggered: matches!(self.trigger, TriggerSpec::Tt),
+            per_sample: self.trigger_evaluation == Evaluation::Periodic,
+            spatial: is_spatial(self),
         };
-        h.min(self.sample_time)
+        etcoop_sim::RunConfig::default_plant_step(self.sample_time, run)
     }
 }
 fn default_seed() -> u64 {

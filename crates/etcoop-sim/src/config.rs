@@ -15,7 +15,8 @@ pub struct RunConfig {
     pub duration: f64,
     /// Controller sample period `dt`, s.
     pub sample_time: f64,
-    /// Maximum plant integration step, s.
+    /// Maximum plant integration step, s: the scenario's, or the default step policy's
+    /// ([`RunConfig::default_plant_step`]).
     pub plant_step: f64,
     /// How the plant is integrated (RK4 by default).
     pub integrator: crate::integrator::Method,
@@ -38,6 +39,25 @@ pub struct RunConfig {
     pub kernels: Option<KernelConfig>,
 }
 
+/// The reference plant step: RK4 at 1 ms.
+pub const PLANT_STEP_REFERENCE: f64 = 0.001;
+/// The default plant step of planar, time-triggered runs of a smooth law (or none).
+pub const PLANT_STEP_SMOOTH: f64 = 0.0025;
+
+/// What the default step policy reads of a run ([`RunConfig::default_plant_step`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct StepInputs {
+    /// The law is smooth in the state: none, gravity compensation or a backstepping law
+    /// (proposed, AB, AUAB); not the switching laws ET-SMC and ET-AC.
+    pub smooth_law: bool,
+    /// The trigger is time-triggered (a transmission every sample).
+    pub time_triggered: bool,
+    /// Controller and trigger are evaluated once per sample (not at every plant step).
+    pub per_sample: bool,
+    /// The plant is the spatial one.
+    pub spatial: bool,
+}
+
 /// The `τ̄` of the event-triggering error `e_m = τ_a − τ̄`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Deserialize, serde::Serialize)]
 #[serde(rename_all = "kebab-case")]
@@ -52,6 +72,28 @@ pub enum TriggerReference {
 }
 
 impl RunConfig {
+    /// The default step policy: the largest plant step of a run that names none (measured
+    /// deviations from the 1 ms RK4 reference in docs/theory.md §11, "Integration"):
+    /// - [`PLANT_STEP_SMOOTH`] (2.5 ms) for a planar plant with a smooth law, time-triggered
+    ///   and evaluated once per sample: nothing in the loop depends discontinuously on the
+    ///   state, and the measured deviations are small (the passive run ≤ 3.7e-7 m in its first
+    ///   second, the TT built-ins' metrics ≤ 1.1e-4 relative);
+    /// - [`PLANT_STEP_REFERENCE`] (1 ms) otherwise: event-triggered runs (a µm-level
+    ///   integration error can flip one transmission near the loop's margin and move the
+    ///   metrics by percent: docs/benchmarks.md, "The default step policy"), the switching laws,
+    ///   continuous evaluation (the step is the controller's rate there) and spatial plants;
+    ///
+    /// in both cases at most `sample_time`.
+    pub fn default_plant_step(sample_time: f64, run: StepInputs) -> f64 {
+        let smooth = run.smooth_law && run.time_triggered && run.per_sample && !run.spatial;
+        let h = if smooth {
+            PLANT_STEP_SMOOTH
+        } else {
+            PLANT_STEP_REFERENCE
+        };
+        h.min(sample_time)
+    }
+
     /// `(control period, samples between recorded rows, control steps N·r)`: with periodic
     /// evaluation `(dt, 1, N)`; with continuous evaluation the period is
     /// `dt / r`, `r = round(dt / plant_step)`, and a row is recorded every `r` steps.
@@ -70,5 +112,59 @@ impl RunConfig {
     /// Number of trace rows of a complete run, `N + 1`.
     pub fn rows(&self) -> usize {
         (self.duration / self.sample_time).round() as usize + 1
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_default_step_policy_takes_2_5_ms_only_for_smooth_planar_time_triggered_runs() {
+        let smooth = StepInputs {
+            smooth_law: true,
+            time_triggered: true,
+            per_sample: true,
+            spatial: false,
+        };
+        assert_eq!(
+            RunConfig::default_plant_step(0.01, smooth),
+            PLANT_STEP_SMOOTH
+        );
+        // Never above the sample time.
+        assert_eq!(RunConfig::default_plant_step(0.002, smooth), 0.002);
+        for other in [
+            StepInputs {
+                smooth_law: false,
+                ..smooth
+            },
+            StepInputs {
+                time_triggered: false,
+                ..smooth
+            },
+            StepInputs {
+                per_sample: false,
+                ..smooth
+            },
+            StepInputs {
+                spatial: true,
+                ..smooth
+            },
+        ] {
+            assert_eq!(
+                RunConfig::default_plant_step(0.01, other),
+                PLANT_STEP_REFERENCE
+            );
+        }
+        assert_eq!(
+            RunConfig::default_plant_step(
+                5e-4,
+                StepInputs {
+                    spatial: true,
+                    ..smooth
+                }
+            ),
+            5e-4
+        );
     }
 }

@@ -30,6 +30,6 @@ pub mod summary;
 pub mod trace;
 pub mod triggers;
 
-pub use config::{RunConfig, TriggerReference};
+pub use config::{RunConfig, StepInputs, TriggerReference};
 pub use error::SimError;
 pub use simulation::{Blocks, CommStats, RunOutput, Simulation, Status};
