@@ -170,7 +170,7 @@ pub const KINDS: Kinds = &[
 
 fn check_delay(v: toml::Value, path: &str) -> Result<(), FieldError> {
     if let Some(j) = v.get("jitter") {
-        decode::tagged(j, &decode::join(path, "jitter"), crate::spec::JITTER_KINDS)?;
+        decode::tagged(j, &decode::join(path, "jitter"), JITTER_KINDS)?;
     }
     decode::params::<DelayParams>(v, path)
 }
@@ -215,24 +215,9 @@ impl WlanSpec {
         for (i, s) in self.interferers.iter().enumerate() {
             let f = |n: &str| format!("network.interferers[{i}].{n}");
             check_pos(&format!("interferers[{i}].position"), s.position)?;
-            if !(0.0..=1.0).contains(&s.bw_share) {
-                return Err((
-                    f("bw_share"),
-                    format!("must be a probability in [0, 1], got {}", s.bw_share),
-                ));
-            }
-            if !(s.period.is_finite() && s.period > 0.0) {
-                return Err((
-                    f("period"),
-                    format!("must be positive and finite, got {}", s.period),
-                ));
-            }
-            if !(s.offset.is_finite() && s.offset >= 0.0) {
-                return Err((
-                    f("offset"),
-                    format!("must be non-negative and finite, got {}", s.offset),
-                ));
-            }
+            crate::check::probability(f("bw_share"), s.bw_share)?;
+            crate::check::positive(f("period"), s.period)?;
+            crate::check::non_negative(f("offset"), s.offset)?;
         }
         Ok(())
     }
@@ -293,5 +278,29 @@ impl NetworkSpec {
             }
             NetworkSpec::Wlan(w) => Box::new(w.build(seed)?),
         })
+    }
+}
+
+/// `network.jitter` kinds ([`etcoop_net::Jitter`]).
+pub const JITTER_KINDS: Kinds = &[
+    ("none", decode::no_params),
+    ("uniform", decode::params::<jitter_shadow::Uniform>),
+    ("exponential", decode::params::<jitter_shadow::Exponential>),
+];
+
+/// Field-for-field images of the jitter variants, used only to check their fields with paths.
+#[allow(dead_code)]
+mod jitter_shadow {
+    use serde::Deserialize;
+
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct Uniform {
+        max: f64,
+    }
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct Exponential {
+        mean: f64,
     }
 }

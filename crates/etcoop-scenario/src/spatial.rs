@@ -2,15 +2,20 @@
 //! object, 6-D grasps (docs/scenarios.md, "Spatial scenarios"). A scenario is spatial when any
 //! arm is; then every arm must be, and the planar-only fields must be absent (and vice versa).
 //! Validation happens here, once, with the field paths of the file.
-use crate::compile::{
-    check_belief, check_disturbance, check_interference, check_reference, check_trigger,
-    check_trigger_signals, field, finite, non_negative, positive, Compiled,
-};
+use crate::check::{above_minus_one, finite, non_negative, positive};
+use crate::compiled::Compiled;
+pub use crate::compiled::{RapierOptions, SpatialScenario};
 use crate::error::ScenarioError;
+use crate::sections::{
+    check_belief, check_disturbance, check_interference, check_noise, check_reference,
+    check_trigger, check_trigger_signals, plant_limits,
+};
+pub use crate::spec::{is_spatial, no_planar_links, removed_fields, SPATIAL_PRESETS};
 use crate::spec::{
     ArmSpec, BeliefSpec, ControllerSpec, Engine, Evaluation, PlantSpec, RapierSpec, ScenarioSpec,
     SpatialControllerSpec,
 };
+use crate::validate::field;
 use etcoop_model::spatial::presets::scorbot_er_vplus;
 use etcoop_model::spatial::se3::{rpy_to_rotation, Mat3, Pose, Vec3};
 use etcoop_model::spatial::{SpatialArm, SpatialGrasp, SpatialObject, SpatialSystem};
@@ -20,30 +25,8 @@ use etcoop_sim::controllers::spatial_backstepping::{
     SpatialAdaptationParams, SpatialBacksteppingParams, SpatialMode,
 };
 use etcoop_sim::disturbance::Disturbance;
-use etcoop_sim::plant::DivergenceLimits;
 use etcoop_sim::spatial_plant::{JointServo, SpatialPlant, SpatialStart};
 use etcoop_sim::RunConfig;
-
-/// The spatial part of a compiled scenario: the true system and the start.
-#[derive(Clone, Debug, PartialEq)]
-pub struct SpatialScenario {
-    /// The true spatial system.
-    pub model: SpatialSystem,
-    /// Initial object pose and twist, and the inverse-kinematics guesses.
-    pub start: SpatialStart,
-    /// The rapier engine's options when `plant.engine = "rapier"`.
-    pub rapier: Option<RapierOptions>,
-}
-
-/// The rapier engine's options in this build: `etcoop_rapier::RapierOptions` with the cargo
-/// feature `rapier`; without it a type with no value (no scenario can select the engine).
-#[cfg(feature = "rapier")]
-pub use etcoop_rapier::RapierOptions;
-/// The rapier engine's options in this build: `etcoop_rapier::RapierOptions` with the cargo
-/// feature `rapier`; without it a type with no value (no scenario can select the engine).
-#[cfg(not(feature = "rapier"))]
-#[derive(Clone, Debug, PartialEq)]
-pub enum RapierOptions {}
 
 /// The values of `plant.engine` this build runs (`rapier` only with the cargo feature `rapier`).
 pub const ENGINES: &[&str] = if cfg!(feature = "rapier") {
@@ -98,21 +81,6 @@ fn rapier_engine(_: &RapierSpec) -> Result<RapierOptions, ScenarioError> {
          `rapier` (the etcoop CLI and the Python package turn it on by default); use `exact`, \
          or build with `--features rapier`",
     ))
-}
-
-/// The preset names of spatial arms.
-pub const SPATIAL_PRESETS: &[&str] = &["scorbot-er-vplus"];
-
-fn arm_is_spatial(a: &ArmSpec) -> bool {
-    a.urdf.is_some()
-        || a.preset
-            .as_deref()
-            .is_some_and(|p| SPATIAL_PRESETS.contains(&p))
-}
-
-/// Whether the scenario is spatial (some arm is).
-pub fn is_spatial(spec: &ScenarioSpec) -> bool {
-    spec.arms.iter().any(arm_is_spatial)
 }
 
 fn absent(present: bool, path: String, kind: &str) -> Result<(), ScenarioError> {
@@ -289,26 +257,26 @@ fn build_arm(i: usize, a: &ArmSpec) -> Result<SpatialArm, ScenarioError> {
     };
     if let Some(e) = per_joint("effort_limits", &a.effort_limits)? {
         for (j, v) in e.iter().enumerate() {
-            positive(&format!("{pre}.effort_limits[{j}]"), *v)?;
+            positive(format!("{pre}.effort_limits[{j}]"), *v)?;
             arm.bodies[j].effort_limit = Some(*v);
         }
     }
     // Joint friction: the same three parameters as a planar link's, per joint.
     if let Some(e) = per_joint("friction", &a.friction)? {
         for (j, v) in e.iter().enumerate() {
-            non_negative(&format!("{pre}.friction[{j}]"), *v)?;
+            non_negative(format!("{pre}.friction[{j}]"), *v)?;
             arm.bodies[j].friction = *v;
         }
     }
     if let Some(e) = per_joint("coulomb", &a.coulomb)? {
         for (j, v) in e.iter().enumerate() {
-            non_negative(&format!("{pre}.coulomb[{j}]"), *v)?;
+            non_negative(format!("{pre}.coulomb[{j}]"), *v)?;
             arm.bodies[j].coulomb = *v;
         }
     }
     if let Some(e) = per_joint("coulomb_velocity", &a.coulomb_velocity)? {
         for (j, v) in e.iter().enumerate() {
-            positive(&format!("{pre}.coulomb_velocity[{j}]"), *v)?;
+            positive(format!("{pre}.coulomb_velocity[{j}]"), *v)?;
             arm.bodies[j].coulomb_velocity = *v;
         }
     }
@@ -328,7 +296,7 @@ pub fn compile_spatial(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
     for (i, a) in spec.arms.iter().enumerate() {
         let pre = format!("arms[{i}]");
         if !a.name.is_empty() {
-            crate::validate::name(&format!("{pre}.name"), &a.name)?;
+            crate::check::name(&format!("{pre}.name"), &a.name)?;
         }
         for (n, p) in [
             ("base", a.base.is_some()),
@@ -433,32 +401,14 @@ pub fn compile_spatial(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
     };
     let p = &spec.plant;
     let rapier = rapier_options(p)?;
-    let limits = DivergenceLimits {
-        max_constraint_error: p.max_constraint_error,
-        max_object_excursion: p.max_object_excursion,
-        max_joint_speed: p.max_joint_speed,
-        min_sigma: p.min_sigma,
-    };
-    for (n, v) in [
-        ("plant.max_constraint_error", limits.max_constraint_error),
-        ("plant.max_object_excursion", limits.max_object_excursion),
-        ("plant.max_joint_speed", limits.max_joint_speed),
-    ] {
-        positive(n, v)?;
-    }
-    non_negative("plant.min_sigma", limits.min_sigma)?;
+    let limits = plant_limits(p)?;
     let dofs: Vec<usize> = model.arms.iter().map(|a| a.dof()).collect();
     check_disturbance(&spec.disturbance, &dofs)?;
     check_belief(&spec.belief)?;
     match &spec.controller {
         ControllerSpec::None => {}
         ControllerSpec::GravityCompensation { model_error } => {
-            if !model_error.is_finite() || *model_error <= -1.0 {
-                return Err(field(
-                    "controller.model_error",
-                    format!("must be finite and > -1, got {model_error}"),
-                ));
-            }
+            above_minus_one("controller.model_error", *model_error)?
         }
         ControllerSpec::Spatial(law) => check_law(law, &model)?,
         _ => {
@@ -469,21 +419,7 @@ pub fn compile_spatial(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
         }
     }
     check_trigger(&spec.trigger)?;
-    let n = &spec.sensors.noise;
-    for (name, v) in [
-        ("q", n.q),
-        ("qd", n.qd),
-        ("pose", n.pose),
-        ("twist", n.twist),
-        ("wrench", n.wrench),
-    ] {
-        if !v.is_finite() || v < 0.0 {
-            return Err(field(
-                format!("sensors.noise.{name}"),
-                format!("must be a non-negative finite standard deviation, got {v}"),
-            ));
-        }
-    }
+    check_noise(&spec.sensors.noise)?;
     spec.network.validate().map_err(|(f, m)| field(f, m))?;
     check_interference(&spec)?;
     // Start: reachable within the joint limits, non-singular, an admissible twist, and not
@@ -542,7 +478,7 @@ pub fn compile_spatial(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
         trigger_reference: spec.trigger_reference,
         sensors: spec.sensors,
         seed: spec.seed,
-        kernels: crate::kernels::compile(&spec)?,
+        kernels: crate::sections::kernel_config(&spec)?,
     };
     let planar = SystemModel {
         arms: Vec::new(),
@@ -578,7 +514,7 @@ pub fn compile_spatial(spec: ScenarioSpec) -> Result<Compiled, ScenarioError> {
 fn check_3d(p: &SpatialBacksteppingParams, model: &SpatialSystem) -> Result<(), ScenarioError> {
     for (n, v) in [("c1", p.c1), ("c2", p.c2)] {
         for (i, x) in v.iter().enumerate() {
-            positive(&format!("controller.{n}[{i}]"), *x)?;
+            positive(format!("controller.{n}[{i}]"), *x)?;
         }
     }
     positive("controller.c3", p.c3)?;
@@ -592,7 +528,7 @@ fn check_3d(p: &SpatialBacksteppingParams, model: &SpatialSystem) -> Result<(), 
         ("servo_kd[0]", p.servo_kd[0]),
         ("servo_kd[1]", p.servo_kd[1]),
     ] {
-        non_negative(&format!("controller.{n}"), v)?;
+        non_negative(format!("controller.{n}"), v)?;
     }
     check_common(p.roll_reference, p.model_error, &p.force, model)
 }
@@ -616,7 +552,7 @@ fn check_law(law: &SpatialControllerSpec, model: &SpatialSystem) -> Result<(), S
                     ));
                 }
                 for (i, x) in v.iter().enumerate() {
-                    positive(&format!("controller.{n}[{i}]"), *x)?;
+                    positive(format!("controller.{n}[{i}]"), *x)?;
                 }
             }
             non_negative("controller.beta", p.beta)?;
@@ -625,7 +561,7 @@ fn check_law(law: &SpatialControllerSpec, model: &SpatialSystem) -> Result<(), S
         SpatialControllerSpec::EtAc(p) => {
             for (n, v) in [("lambda", p.lambda), ("k", p.k)] {
                 for (i, x) in v.iter().enumerate() {
-                    positive(&format!("controller.{n}[{i}]"), *x)?;
+                    positive(format!("controller.{n}[{i}]"), *x)?;
                 }
             }
             check_adaptation(&p.adaptation)?;
@@ -643,7 +579,7 @@ fn check_adaptation(a: &SpatialAdaptationParams) -> Result<(), ScenarioError> {
         ("adaptation.payload_max[0]", a.payload_max[0]),
         ("adaptation.payload_max[1]", a.payload_max[1]),
     ] {
-        non_negative(&format!("controller.{n}"), v)?;
+        non_negative(format!("controller.{n}"), v)?;
     }
     if !(a.bound.is_finite() && (0.0..=1.0).contains(&a.bound)) {
         return Err(field(
@@ -663,12 +599,7 @@ fn check_common(
     model: &SpatialSystem,
 ) -> Result<(), ScenarioError> {
     finite("controller.roll_reference", &[roll_reference])?;
-    if !model_error.is_finite() || model_error <= -1.0 {
-        return Err(field(
-            "controller.model_error",
-            format!("must be finite and > -1, got {model_error}"),
-        ));
-    }
+    above_minus_one("controller.model_error", model_error)?;
     non_negative("controller.force.kfp", force.kfp)?;
     non_negative("controller.force.kfi", force.kfi)?;
     let k6 = 6 * model.n_arms();
@@ -778,51 +709,18 @@ pub fn belief_spatial(model: &SpatialSystem, b: &BeliefSpec, model_error: f64) -
     for a in &mut m.arms {
         for l in &mut a.bodies {
             let fr = (&mut l.friction, &mut l.coulomb);
-            crate::compile::scale_link(b, s, &mut l.mass, &mut l.inertia, &mut l.rotor_inertia, fr);
+            crate::sections::scale_link(
+                b,
+                s,
+                &mut l.mass,
+                &mut l.inertia,
+                &mut l.rotor_inertia,
+                fr,
+            );
         }
     }
-    crate::compile::scale_object(b, s, &mut m.object.mass, &mut m.object.inertia);
+    crate::sections::scale_object(b, s, &mut m.object.mass, &mut m.object.inertia);
     m
-}
-
-/// Fields that were removed from spatial scenarios, with what replaces them:
-/// `controller.payload_belief` (the 3-D laws take their model from `[belief]`).
-pub fn removed_fields(v: &toml::Value) -> Result<(), (String, String)> {
-    if v.get("controller")
-        .and_then(|c| c.get("payload_belief"))
-        .is_some()
-    {
-        return Err((
-            "controller.payload_belief".into(),
-            "was removed: the 3-D laws take their model from `[belief]` like every controller; \
-             use belief.object_mass and belief.object_inertia (0 = payload unknown, 1 = known; \
-             docs/scenarios.md)"
-                .into(),
-        ));
-    }
-    Ok(())
-}
-
-/// A spatial arm (`urdf` or a spatial preset) takes its links from its model: a `links` key,
-/// even an empty list, is a planar-arm field. Checked on the tree, where an empty list and an
-/// absent key differ.
-pub fn no_planar_links(v: &toml::Value) -> Result<(), (String, String)> {
-    let Some(arms) = v.get("arms").and_then(|a| a.as_array()) else {
-        return Ok(());
-    };
-    for (i, a) in arms.iter().enumerate() {
-        let spatial = a.get("urdf").is_some()
-            || a.get("preset")
-                .and_then(|p| p.as_str())
-                .is_some_and(|p| SPATIAL_PRESETS.contains(&p));
-        if spatial && a.get("links").is_some() {
-            return Err((
-                format!("arms[{i}].links"),
-                "is a planar-arm field; remove it (a spatial arm's links come from its preset or URDF, see docs/scenarios.md)".into(),
-            ));
-        }
-    }
-    Ok(())
 }
 
 /// Make relative `arms[].urdf` paths relative to `dir` (the scenario file's directory).

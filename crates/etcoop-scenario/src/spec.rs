@@ -1,6 +1,7 @@
 //! Scenario spec types: what a scenario file says, field for field (docs/scenarios.md).
 //! Every struct denies unknown fields. Defaults are those of the paper's study.
 use crate::decode::{self, params, Kinds};
+pub use crate::network::JITTER_KINDS;
 use etcoop_model::Elbow;
 use etcoop_sim::controllers::adaptive_backstepping::BacksteppingParams;
 use etcoop_sim::disturbance::Disturbance;
@@ -170,27 +171,14 @@ fn default_gravity() -> f64 {
 fn default_sample() -> f64 {
     0.01
 }
-/// The reference plant step: RK4 at 1 ms.
-pub const PLANT_STEP_REFERENCE: f64 = 0.001;
-/// The default plant step of planar, time-triggered runs of a smooth law (or none).
-pub const PLANT_STEP_SMOOTH: f64 = 0.0025;
+/// The plant steps of the simulator's default step policy ([`etcoop_sim::RunConfig::default_plant_step`]).
+pub use etcoop_sim::config::{PLANT_STEP_REFERENCE, PLANT_STEP_SMOOTH};
 
 impl ScenarioSpec {
-    /// The plant step of the run: `plant_step` when the file gives it, else the default step
-    /// policy (measured deviations from the 1 ms RK4 reference in docs/theory.md §11,
-    /// "Integration"):
-    /// - [`PLANT_STEP_SMOOTH`] (2.5 ms) for a planar plant with no law, gravity compensation or
-    ///   a backstepping law (proposed, AB, AUAB), **time-triggered** (`trigger = "tt"`, the
-    ///   default) and evaluated once per sample: nothing in the loop depends discontinuously on
-    ///   the state, and the measured deviations are small (the passive run ≤ 3.7e-7 m in its
-    ///   first second, the TT built-ins' metrics ≤ 1.1e-4 relative);
-    /// - [`PLANT_STEP_REFERENCE`] (1 ms) otherwise: event-triggered runs (a µm-level
-    ///   integration error can flip one transmission near the loop's margin and move the
-    ///   metrics by percent: docs/benchmarks.md, "The default step policy"), the switching laws
-    ///   ET-SMC and ET-AC, `trigger_evaluation = "continuous"` (the step is the controller's
-    ///   rate there) and spatial plants (integrated at ≤ 1 ms);
-    ///
-    /// in both cases at most `sample_time`.
+    /// The plant step of the run: `plant_step` when the file gives it, else the simulator's
+    /// default step policy ([`etcoop_sim::RunConfig::default_plant_step`]) applied to this
+    /// scenario's law, trigger, evaluation and plant. The smooth laws are none, gravity
+    /// compensation and the backstepping laws (proposed, AB, AUAB); ET-SMC and ET-AC switch.
     pub fn plant_step(&self) -> f64 {
         if let Some(h) = self.plant_step {
             return h;
@@ -203,14 +191,13 @@ impl ScenarioSpec {
                 | ControllerSpec::Auab(_)
                 | ControllerSpec::Proposed(_)
         );
-        let time_triggered = matches!(self.trigger, TriggerSpec::Tt);
-        let per_sample = self.trigger_evaluation == Evaluation::Periodic;
-        let h = if smooth_law && time_triggered && per_sample && !crate::spatial::is_spatial(self) {
-            PLANT_STEP_SMOOTH
-        } else {
-            PLANT_STEP_REFERENCE
+        let run = etcoop_sim::StepInputs {
+            smooth_law,
+            time_triggered: matches!(self.trigger, TriggerSpec::Tt),
+            per_sample: self.trigger_evaluation == Evaluation::Periodic,
+            spatial: is_spatial(self),
         };
-        h.min(self.sample_time)
+        etcoop_sim::RunConfig::default_plant_step(self.sample_time, run)
     }
 }
 fn default_seed() -> u64 {
@@ -616,7 +603,7 @@ fn tree_is_spatial(v: &toml::Value) -> bool {
                 a.get("urdf").is_some()
                     || a.get("preset")
                         .and_then(|p| p.as_str())
-                        .is_some_and(|p| crate::spatial::SPATIAL_PRESETS.contains(&p))
+                        .is_some_and(|p| SPATIAL_PRESETS.contains(&p))
             })
         })
 }
@@ -630,8 +617,8 @@ fn controller_kind(v: &toml::Value) -> Option<&str> {
 /// field paths in errors (two phases, [`crate::decode`]). Returns `(path, message)` on failure.
 pub fn from_value(mut v: toml::Value) -> Result<ScenarioSpec, (String, String)> {
     expand_presets(&mut v)?;
-    crate::spatial::removed_fields(&v)?;
-    crate::spatial::no_planar_links(&v)?;
+    removed_fields(&v)?;
+    no_planar_links(&v)?;
     if let Some(k) = controller_kind(&v) {
         if let Some((_, new)) = RENAMED_CONTROLLER_KINDS.iter().find(|(old, _)| *old == k) {
             return Err((
@@ -674,7 +661,7 @@ pub fn from_value(mut v: toml::Value) -> Result<ScenarioSpec, (String, String)> 
         (p, m)
     })?;
     if let Some(c) = controller {
-        let spatial = crate::spatial::is_spatial(&spec);
+        let spatial = is_spatial(&spec);
         let kinds = if spatial {
             SPATIAL_CONTROLLER_KINDS
         } else {
@@ -896,24 +883,7 @@ mod shadow {
         #[serde(default)]
         phi: f64,
     }
-    #[derive(Deserialize)]
-    #[serde(deny_unknown_fields)]
-    pub struct Uniform {
-        max: f64,
-    }
-    #[derive(Deserialize)]
-    #[serde(deny_unknown_fields)]
-    pub struct Exponential {
-        mean: f64,
-    }
 }
-
-/// `network.jitter` kinds ([`etcoop_net::Jitter`]).
-pub const JITTER_KINDS: Kinds = &[
-    ("none", decode::no_params),
-    ("uniform", params::<shadow::Uniform>),
-    ("exponential", params::<shadow::Exponential>),
-];
 
 fn expand_presets(v: &mut toml::Value) -> Result<(), (String, String)> {
     let Some(arms) = v.get_mut("arms").and_then(|a| a.as_array_mut()) else {
@@ -960,6 +930,61 @@ fn expand_presets(v: &mut toml::Value) -> Result<(), (String, String)> {
                     ),
                 ))
             }
+        }
+    }
+    Ok(())
+}
+
+/// The preset names of spatial arms.
+pub const SPATIAL_PRESETS: &[&str] = &["scorbot-er-vplus"];
+
+fn arm_is_spatial(a: &ArmSpec) -> bool {
+    a.urdf.is_some()
+        || a.preset
+            .as_deref()
+            .is_some_and(|p| SPATIAL_PRESETS.contains(&p))
+}
+
+/// Whether the scenario is spatial (some arm is).
+pub fn is_spatial(spec: &ScenarioSpec) -> bool {
+    spec.arms.iter().any(arm_is_spatial)
+}
+
+/// Fields that were removed from spatial scenarios, with what replaces them:
+/// `controller.payload_belief` (the 3-D laws take their model from `[belief]`).
+pub fn removed_fields(v: &toml::Value) -> Result<(), (String, String)> {
+    if v.get("controller")
+        .and_then(|c| c.get("payload_belief"))
+        .is_some()
+    {
+        return Err((
+            "controller.payload_belief".into(),
+            "was removed: the 3-D laws take their model from `[belief]` like every controller; \
+             use belief.object_mass and belief.object_inertia (0 = payload unknown, 1 = known; \
+             docs/scenarios.md)"
+                .into(),
+        ));
+    }
+    Ok(())
+}
+
+/// A spatial arm (`urdf` or a spatial preset) takes its links from its model: a `links` key,
+/// even an empty list, is a planar-arm field. Checked on the tree, where an empty list and an
+/// absent key differ.
+pub fn no_planar_links(v: &toml::Value) -> Result<(), (String, String)> {
+    let Some(arms) = v.get("arms").and_then(|a| a.as_array()) else {
+        return Ok(());
+    };
+    for (i, a) in arms.iter().enumerate() {
+        let spatial = a.get("urdf").is_some()
+            || a.get("preset")
+                .and_then(|p| p.as_str())
+                .is_some_and(|p| SPATIAL_PRESETS.contains(&p));
+        if spatial && a.get("links").is_some() {
+            return Err((
+                format!("arms[{i}].links"),
+                "is a planar-arm field; remove it (a spatial arm's links come from its preset or URDF, see docs/scenarios.md)".into(),
+            ));
         }
     }
     Ok(())
