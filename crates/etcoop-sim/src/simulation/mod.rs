@@ -304,9 +304,7 @@ impl<C: ControllerPort> Simulation<C> {
             self.deliver(&d);
         }
         let reference: Option<Reference> = self.cfg.reference.as_ref().map(|r| r.eval(t));
-        // (#[allow]: `%` rather than `is_multiple_of`, which needs rustc 1.87 > the declared 1.82.)
-        #[allow(clippy::manual_is_multiple_of)]
-        let record = k % self.record_every == 0;
+        let record = k.is_multiple_of(self.record_every);
         if record {
             // Λ̂(t_k), the estimates this sample's torque is computed with.
             if let Some(e) = self.ctrl.estimates() {
